@@ -1,0 +1,487 @@
+//! Slice drivers: shade whole arrays of points, in any layout and any length, through the
+//! 8-lane kernel.
+//!
+//! One generic loop ([`Shader::shade`]) walks the input 8 points at a time. A
+//! [`PointSource`] loads each batch from its layout (structure-of-arrays slices, glam
+//! vectors, or interleaved [`Vertex`] records) and an [`Output`] stores it (SoA channels,
+//! `Vec4`s, or packed RGBA8). The last, partial batch is padded with a harmless point, run
+//! through the same kernel, and only its valid lanes are stored: no scalar tail loop, so every
+//! point gets bit-for-bit what it would get in a full batch, and nothing is read or written
+//! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
+
+use crate::kernel::lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use crate::shader::Shader;
+use core::fmt;
+use glam::{Vec3, Vec4};
+use wide::f32x8;
+
+/// Points per batch: the kernel's lane count.
+pub const LANES: usize = 8;
+
+/// A slice driver's error.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ShadeError {
+    /// Two slices that must be equally long are not.
+    LengthMismatch {
+        /// The slice whose length is wrong, e.g. `normals.y`.
+        what: &'static str,
+        /// The length of the point input.
+        expected: usize,
+        /// Its actual length.
+        found: usize,
+    },
+}
+
+impl fmt::Display for ShadeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ShadeError::LengthMismatch {
+                what,
+                expected,
+                found,
+            } => write!(
+                f,
+                "{what} has {found} elements, but the input has {expected} points"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ShadeError {}
+
+fn check(what: &'static str, expected: usize, found: usize) -> Result<(), ShadeError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(ShadeError::LengthMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+/// An interleaved vertex: eye-space position and normal, 24 bytes, the layout of the
+/// benchmark generator (`[px, py, pz, nx, ny, nz]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct Vertex {
+    /// Eye-space position.
+    pub position: [f32; 3],
+    /// Eye-space normal.
+    pub normal: [f32; 3],
+}
+
+/// Where the padding lanes of a partial batch come from: a point in front of the eye with a
+/// unit normal, so every padding lane computes finite values.
+const PAD_POSITION: Vec3 = Vec3::new(0.0, 0.0, -1.0);
+const PAD_NORMAL: Vec3 = Vec3::Z;
+
+/// A layout of input points that the drivers can read in batches of 8.
+pub trait PointSource {
+    /// The number of points, or an error when the parts of the input disagree.
+    fn len(&self) -> Result<usize, ShadeError>;
+    /// Loads points `start .. start + count` (`count` <= 8, in bounds) into a batch; lanes
+    /// from `count` on are padding.
+    fn load(&self, start: usize, count: usize) -> PointBatch;
+}
+
+/// Gathers 8 lanes with `get`, padding from `count` on.
+#[inline(always)]
+fn gather<T: Copy>(count: usize, pad: T, get: impl Fn(usize) -> T) -> [T; LANES] {
+    core::array::from_fn(|i| if i < count { get(i) } else { pad })
+}
+
+/// Loads 8 floats from `s[start..]`, padding with `pad` past `count`.
+#[inline(always)]
+fn load_f32(s: &[f32], start: usize, count: usize, pad: f32) -> f32x8 {
+    if count == LANES {
+        let chunk: [f32; LANES] = s[start..start + LANES].try_into().expect("8 lanes");
+        f32x8::new(chunk)
+    } else {
+        f32x8::new(gather(count, pad, |i| s[start + i]))
+    }
+}
+
+/// Structure-of-arrays points: one slice per coordinate, optional per-point colors.
+#[derive(Clone, Copy, Debug)]
+pub struct SoaPoints<'a> {
+    /// Position x, y, z slices.
+    pub position: [&'a [f32]; 3],
+    /// Normal x, y, z slices.
+    pub normal: [&'a [f32]; 3],
+    /// Color r, g, b, a slices, for `GL_COLOR_MATERIAL`; `None` means white.
+    pub color: Option<[&'a [f32]; 4]>,
+}
+
+impl PointSource for SoaPoints<'_> {
+    fn len(&self) -> Result<usize, ShadeError> {
+        let n = self.position[0].len();
+        const NAMES: [&str; 6] = [
+            "position.x",
+            "position.y",
+            "position.z",
+            "normal.x",
+            "normal.y",
+            "normal.z",
+        ];
+        for (name, s) in NAMES.iter().zip(self.position.iter().chain(&self.normal)) {
+            check(name, n, s.len())?;
+        }
+        if let Some(c) = &self.color {
+            for (name, s) in ["color.r", "color.g", "color.b", "color.a"].iter().zip(c) {
+                check(name, n, s.len())?;
+            }
+        }
+        Ok(n)
+    }
+
+    #[inline(always)]
+    fn load(&self, start: usize, count: usize) -> PointBatch {
+        let [px, py, pz] = self.position;
+        let [nx, ny, nz] = self.normal;
+        let position = Vec3x8 {
+            x: load_f32(px, start, count, PAD_POSITION.x),
+            y: load_f32(py, start, count, PAD_POSITION.y),
+            z: load_f32(pz, start, count, PAD_POSITION.z),
+        };
+        let normal = Vec3x8 {
+            x: load_f32(nx, start, count, PAD_NORMAL.x),
+            y: load_f32(ny, start, count, PAD_NORMAL.y),
+            z: load_f32(nz, start, count, PAD_NORMAL.z),
+        };
+        let mut batch = PointBatch::new(position, normal);
+        if let Some([r, g, b, a]) = self.color {
+            batch.color = ColorX8 {
+                r: load_f32(r, start, count, 1.0),
+                g: load_f32(g, start, count, 1.0),
+                b: load_f32(b, start, count, 1.0),
+                a: load_f32(a, start, count, 1.0),
+            };
+        }
+        batch
+    }
+}
+
+/// Array-of-structures points: glam positions and normals, optional colors.
+#[derive(Clone, Copy, Debug)]
+pub struct AosPoints<'a> {
+    /// Eye-space positions.
+    pub position: &'a [Vec3],
+    /// Eye-space normals.
+    pub normal: &'a [Vec3],
+    /// Per-point colors for `GL_COLOR_MATERIAL`; `None` means white.
+    pub color: Option<&'a [Vec4]>,
+}
+
+impl PointSource for AosPoints<'_> {
+    fn len(&self) -> Result<usize, ShadeError> {
+        let n = self.position.len();
+        check("normal", n, self.normal.len())?;
+        if let Some(c) = self.color {
+            check("color", n, c.len())?;
+        }
+        Ok(n)
+    }
+
+    #[inline(always)]
+    fn load(&self, start: usize, count: usize) -> PointBatch {
+        let mut batch = PointBatch::new(
+            Vec3x8::from_vecs(gather(count, PAD_POSITION, |i| self.position[start + i])),
+            Vec3x8::from_vecs(gather(count, PAD_NORMAL, |i| self.normal[start + i])),
+        );
+        if let Some(c) = self.color {
+            batch.color = ColorX8::from_vecs(gather(count, Vec4::ONE, |i| c[start + i]));
+        }
+        batch
+    }
+}
+
+impl PointSource for [Vertex] {
+    fn len(&self) -> Result<usize, ShadeError> {
+        Ok(<[Vertex]>::len(self))
+    }
+
+    #[inline(always)]
+    fn load(&self, start: usize, count: usize) -> PointBatch {
+        let pad = Vertex {
+            position: PAD_POSITION.to_array(),
+            normal: PAD_NORMAL.to_array(),
+        };
+        let v = gather(count, pad, |i| self[start + i]);
+        let lane = |f: fn(&Vertex) -> f32| f32x8::new(v.map(|v| f(&v)));
+        PointBatch::new(
+            Vec3x8 {
+                x: lane(|v| v.position[0]),
+                y: lane(|v| v.position[1]),
+                z: lane(|v| v.position[2]),
+            },
+            Vec3x8 {
+                x: lane(|v| v.normal[0]),
+                y: lane(|v| v.normal[1]),
+                z: lane(|v| v.normal[2]),
+            },
+        )
+    }
+}
+
+/// Which of a batch's colors an output receives.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColorOutput {
+    /// The front color sum (what a pixel shows): the usual choice.
+    #[default]
+    Color,
+    /// The front primary color.
+    Primary,
+    /// The front secondary color.
+    Secondary,
+    /// The back color sum (two-sided lighting).
+    BackColor,
+    /// The back primary color.
+    BackPrimary,
+    /// The back secondary color.
+    BackSecondary,
+}
+
+impl ColorOutput {
+    /// Picks this output's colors from a batch result.
+    #[inline(always)]
+    pub fn select(self, c: &BatchColors) -> &ColorX8 {
+        let face: &FaceColorsX8 = match self {
+            ColorOutput::Color | ColorOutput::Primary | ColorOutput::Secondary => &c.front,
+            _ => &c.back,
+        };
+        match self {
+            ColorOutput::Color | ColorOutput::BackColor => &face.color,
+            ColorOutput::Primary | ColorOutput::BackPrimary => &face.primary,
+            ColorOutput::Secondary | ColorOutput::BackSecondary => &face.secondary,
+        }
+    }
+}
+
+/// A place to store colors, 8 lanes at a time.
+pub trait ColorTarget {
+    /// The number of colors it holds.
+    fn len(&self) -> usize;
+    /// Stores lanes `0 .. count` of `c` at `start ..`; the drivers guarantee bounds.
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8);
+}
+
+/// Structure-of-arrays color output: one slice per channel.
+#[derive(Debug)]
+pub struct SoaColorsMut<'a> {
+    /// Red.
+    pub r: &'a mut [f32],
+    /// Green.
+    pub g: &'a mut [f32],
+    /// Blue.
+    pub b: &'a mut [f32],
+    /// Alpha.
+    pub a: &'a mut [f32],
+}
+
+#[inline(always)]
+fn store_f32(s: &mut [f32], start: usize, count: usize, v: f32x8) {
+    s[start..start + count].copy_from_slice(&v.as_array()[..count]);
+}
+
+impl ColorTarget for SoaColorsMut<'_> {
+    /// The shortest channel's length, so that a mismatched channel is caught.
+    fn len(&self) -> usize {
+        self.r
+            .len()
+            .min(self.g.len())
+            .min(self.b.len())
+            .min(self.a.len())
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
+        store_f32(self.r, start, count, c.r);
+        store_f32(self.g, start, count, c.g);
+        store_f32(self.b, start, count, c.b);
+        store_f32(self.a, start, count, c.a);
+    }
+}
+
+impl ColorTarget for [Vec4] {
+    fn len(&self) -> usize {
+        <[Vec4]>::len(self)
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
+        for (i, out) in self[start..start + count].iter_mut().enumerate() {
+            *out = c.lane(i);
+        }
+    }
+}
+
+/// Converts one channel to 8 bits as a GL driver writes an 8-bit framebuffer: clamp to
+/// [0, 1], then round to nearest (`floor(c * 255 + 0.5)`).
+#[inline(always)]
+fn to_unorm8(v: f32x8) -> [i32; LANES] {
+    let scaled = v
+        .fast_max(f32x8::ZERO)
+        .fast_min(f32x8::ONE)
+        .mul_add(f32x8::splat(255.0), f32x8::splat(0.5));
+    scaled.fast_trunc_int().to_array()
+}
+
+/// The RGBA8 value of one color, by the same rule as the RGBA8 driver output.
+pub fn rgba8(c: Vec4) -> [u8; 4] {
+    let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+    [q(c.x), q(c.y), q(c.z), q(c.w)]
+}
+
+impl ColorTarget for [[u8; 4]] {
+    fn len(&self) -> usize {
+        <[[u8; 4]]>::len(self)
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
+        let (r, g, b, a) = (
+            to_unorm8(c.r),
+            to_unorm8(c.g),
+            to_unorm8(c.b),
+            to_unorm8(c.a),
+        );
+        for (i, out) in self[start..start + count].iter_mut().enumerate() {
+            // In range by the clamp above, so the casts are exact.
+            *out = [r[i] as u8, g[i] as u8, b[i] as u8, a[i] as u8];
+        }
+    }
+}
+
+/// A set of color targets filled in one pass, each with the output it receives.
+pub struct Outputs<'a> {
+    targets: Vec<(ColorOutput, &'a mut dyn ColorTarget)>,
+}
+
+impl fmt::Debug for Outputs<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list()
+            .entries(self.targets.iter().map(|(o, _)| o))
+            .finish()
+    }
+}
+
+impl<'a> Outputs<'a> {
+    /// No targets yet.
+    pub fn new() -> Self {
+        Self {
+            targets: Vec::new(),
+        }
+    }
+
+    /// Adds `target`, which receives `output`.
+    pub fn with(mut self, output: ColorOutput, target: &'a mut dyn ColorTarget) -> Self {
+        self.targets.push((output, target));
+        self
+    }
+}
+
+impl Default for Outputs<'_> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Where a driver writes a batch: a single [`ColorTarget`] receives the front color sum;
+/// [`Outputs`] fills several targets at once.
+pub trait Output {
+    /// Checks every target against the input length `n`.
+    fn check_len(&self, n: usize) -> Result<(), ShadeError>;
+    /// Stores lanes `0 .. count` of `c` at `start ..`.
+    fn store(&mut self, start: usize, count: usize, c: &BatchColors);
+}
+
+impl<T: ColorTarget + ?Sized> Output for T {
+    fn check_len(&self, n: usize) -> Result<(), ShadeError> {
+        check("output", n, ColorTarget::len(self))
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &BatchColors) {
+        ColorTarget::store(self, start, count, &c.front.color);
+    }
+}
+
+impl Output for Outputs<'_> {
+    fn check_len(&self, n: usize) -> Result<(), ShadeError> {
+        for (_, t) in &self.targets {
+            check("output", n, t.len())?;
+        }
+        Ok(())
+    }
+
+    fn store(&mut self, start: usize, count: usize, c: &BatchColors) {
+        for (which, t) in &mut self.targets {
+            t.store(start, count, which.select(c));
+        }
+    }
+}
+
+impl Shader {
+    /// Shades every point of `points` into `out`, 8 at a time.
+    ///
+    /// Fails, before writing anything, when the input slices disagree in length or an
+    /// output's length differs from the input's.
+    #[inline]
+    pub fn shade<P, O>(&self, points: &P, out: &mut O) -> Result<(), ShadeError>
+    where
+        P: PointSource + ?Sized,
+        O: Output + ?Sized,
+    {
+        let n = points.len()?;
+        out.check_len(n)?;
+        let mut start = 0;
+        while start < n {
+            let count = (n - start).min(LANES);
+            let colors = self.shade_batch(&points.load(start, count));
+            out.store(start, count, &colors);
+            start += count;
+        }
+        Ok(())
+    }
+
+    /// Shades SoA positions and normals into SoA colors (the front color sum).
+    pub fn shade_soa(
+        &self,
+        position: [&[f32]; 3],
+        normal: [&[f32]; 3],
+        out: &mut SoaColorsMut<'_>,
+    ) -> Result<(), ShadeError> {
+        self.shade(
+            &SoaPoints {
+                position,
+                normal,
+                color: None,
+            },
+            out,
+        )
+    }
+
+    /// Shades glam positions and normals into `Vec4` colors (the front color sum).
+    pub fn shade_aos(
+        &self,
+        position: &[Vec3],
+        normal: &[Vec3],
+        out: &mut [Vec4],
+    ) -> Result<(), ShadeError> {
+        self.shade(
+            &AosPoints {
+                position,
+                normal,
+                color: None,
+            },
+            out,
+        )
+    }
+
+    /// Shades interleaved vertices into `Vec4` colors (the front color sum).
+    pub fn shade_vertices(&self, vertices: &[Vertex], out: &mut [Vec4]) -> Result<(), ShadeError> {
+        self.shade(vertices, out)
+    }
+}

@@ -1,0 +1,186 @@
+//! Lane-wise math for the kernel: refined reciprocal and reciprocal square root, and a
+//! power function specialised to the lighting equation's domain.
+//!
+//! `wide`'s `recip` and `recip_sqrt` are the hardware estimates (`rcpps` / `rsqrtps`,
+//! relative error up to 1.5·2⁻¹²); one Newton-Raphson step each brings them to about
+//! 2⁻²² (the measured worst cases are in the tests below and in the README). `powf_simd` is
+//! general-purpose and slow, so [`pow`] is a dedicated `exp2(s·log2 x)` for x >= 0 and a
+//! uniform exponent s > 0, built on Cephes' `logf` and `exp2f` polynomials. Everything here
+//! uses only operations every `wide` backend has (SSE2 included), and bit tricks instead of
+//! int/float conversions, which `wide` only vectorises with AVX2.
+
+use wide::{f32x8, u32x8};
+
+/// `1 / sqrt(x)` to about 2⁻²² relative, for normal, finite `x > 0`.
+#[inline(always)]
+pub(crate) fn rsqrt(x: f32x8) -> f32x8 {
+    let y = x.recip_sqrt();
+    // Newton step y' = y (1.5 - 0.5 x y²).
+    let half_x_y = (f32x8::splat(0.5) * x) * y;
+    y * half_x_y.mul_neg_add(y, f32x8::splat(1.5))
+}
+
+/// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
+#[inline(always)]
+pub(crate) fn recip(x: f32x8) -> f32x8 {
+    let y = x.recip();
+    // Newton step y' = y (2 - x y).
+    y * x.mul_neg_add(y, f32x8::splat(2.0))
+}
+
+/// Cephes `logf` minimax coefficients for ln(1 + f) = f - f²/2 + f³ P(f), |f| <= 0.414.
+const LOG_P: [f32; 9] = [
+    7.037_683_6e-2,
+    -1.151_461_1e-1,
+    1.167_699_9e-1,
+    -1.242_014_1e-1,
+    1.424_932_3e-1,
+    -1.666_805_8e-1,
+    2.000_071_5e-1,
+    -2.499_999_4e-1,
+    3.333_333_1e-1,
+];
+
+/// Cephes `exp2f` coefficients: 2^f = 1 + f P(f), |f| <= 0.5.
+const EXP2_P: [f32; 6] = [
+    1.535_336_2e-4,
+    1.339_887_4e-3,
+    9.618_437e-3,
+    5.550_332_5e-2,
+    2.402_264_8e-1,
+    6.931_472e-1,
+];
+
+/// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
+const TWO_POW_23_BITS: u32 = 0x4B00_0000;
+
+/// `log2(x)` for normal, finite `x > 0`.
+#[inline(always)]
+fn log2(x: f32x8) -> f32x8 {
+    let bits = x.to_bits();
+    // Biased exponent as a float without an int->float conversion.
+    let biased = f32x8::from_bits((bits >> 23) | u32x8::splat(TWO_POW_23_BITS))
+        - f32x8::splat(8_388_608.0 + 127.0);
+    // Mantissa in [1, 2), folded to [sqrt(1/2), sqrt(2)) so |f| stays small.
+    let m = f32x8::from_bits((bits & u32x8::splat(0x007F_FFFF)) | u32x8::splat(0x3F80_0000));
+    let big = m.simd_gt(f32x8::splat(core::f32::consts::SQRT_2));
+    let m = big.select(m * f32x8::splat(0.5), m);
+    let e = biased + (big & f32x8::ONE);
+    let f = m - f32x8::ONE;
+    let z = f * f;
+    let mut p = f32x8::splat(LOG_P[0]);
+    for &c in &LOG_P[1..] {
+        p = p.mul_add(f, f32x8::splat(c));
+    }
+    let y = (f * z).mul_add(p, f32x8::splat(-0.5) * z);
+    // ln(m) = f + y; log2 = ln(m)·log2(e) + e, adding the small parts first.
+    let log2e = f32x8::splat(core::f32::consts::LOG2_E);
+    y.mul_add(log2e, f.mul_add(log2e, e))
+}
+
+/// `2^x` for x in [-127, 127]; values at -127 flush to 0.
+#[inline(always)]
+fn exp2(x: f32x8) -> f32x8 {
+    // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
+    let magic = f32x8::splat(12_582_912.0);
+    let shifted = x + magic;
+    let n = shifted - magic;
+    let f = x - n;
+    let mut p = f32x8::splat(EXP2_P[0]);
+    for &c in &EXP2_P[1..] {
+        p = p.mul_add(f, f32x8::splat(c));
+    }
+    let mantissa = p.mul_add(f, f32x8::ONE);
+    // (n + 127) << 23 is 2^n; the bits of 1.5·2²³ above bit 8 shift out.
+    let scale = f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23);
+    mantissa * scale
+}
+
+/// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1).
+///
+/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results that would
+/// overflow saturate near `f32::MAX` instead of reaching infinity.
+#[inline(always)]
+pub(crate) fn pow(x: f32x8, s: f32) -> f32x8 {
+    let positive = x.simd_gt(f32x8::ZERO);
+    let tiny = x.simd_lt(f32x8::splat(f32::MIN_POSITIVE));
+    let x_scaled = tiny.select(x * f32x8::splat(16_777_216.0), x);
+    let log = log2(x_scaled) - (tiny & f32x8::splat(24.0));
+    let e = (log * f32x8::splat(s)).fast_clamp(f32x8::splat(-127.0), f32x8::splat(127.0));
+    exp2(e) & positive
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lanes(f: impl Fn(f32x8) -> f32x8, x: f32) -> f32 {
+        f(f32x8::splat(x)).to_array()[3]
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        if b == 0.0 {
+            a.abs()
+        } else {
+            ((a - b) / b).abs()
+        }
+    }
+
+    #[test]
+    fn rsqrt_and_recip_are_refined() {
+        let (mut worst_rsqrt, mut worst_recip) = (0.0f64, 0.0f64);
+        let mut x = f32::MIN_POSITIVE;
+        while x < 1e37 {
+            let xd = f64::from(x);
+            worst_rsqrt = worst_rsqrt.max(rel(f64::from(lanes(rsqrt, x)), 1.0 / xd.sqrt()));
+            worst_recip = worst_recip.max(rel(f64::from(lanes(recip, x)), 1.0 / xd));
+            x *= 1.000_37;
+        }
+        // Measured: rsqrt 2.9e-7, recip 2.0e-7 (AVX2+FMA); README quotes these.
+        assert!(
+            worst_rsqrt < 4e-7,
+            "rsqrt worst relative error {worst_rsqrt:e}"
+        );
+        assert!(
+            worst_recip < 4e-7,
+            "recip worst relative error {worst_recip:e}"
+        );
+    }
+
+    #[test]
+    fn pow_matches_f64_over_the_lighting_domain() {
+        let mut worst = 0.0f64;
+        for s in [
+            0.25f32, 0.5, 1.0, 2.0, 3.7, 8.0, 16.0, 32.0, 64.0, 100.0, 127.5, 128.0,
+        ] {
+            for i in 0..=100_000 {
+                let x = i as f32 / 100_000.0;
+                let exact = f64::from(x).powf(f64::from(s));
+                let got = f64::from(lanes(|v| pow(v, s), x));
+                // Relative error where the result matters, absolute below 1e-6.
+                let err = if exact < 1e-6 {
+                    (got - exact).abs()
+                } else {
+                    rel(got, exact)
+                };
+                worst = worst.max(err);
+            }
+        }
+        // Measured worst: 6.9e-7 relative (AVX2+FMA build).
+        assert!(worst < 1e-6, "pow worst error {worst:e}");
+    }
+
+    #[test]
+    fn pow_edges() {
+        assert_eq!(lanes(|v| pow(v, 5.0), 0.0), 0.0);
+        assert_eq!(lanes(|v| pow(v, 0.01), 0.0), 0.0);
+        assert_eq!(lanes(|v| pow(v, 128.0), 1.0), 1.0);
+        // Subnormal bases stay accurate even with a tiny exponent.
+        let x = 1e-40f32;
+        let exact = f64::from(x).powf(0.01);
+        assert!(rel(f64::from(lanes(|v| pow(v, 0.01), x)), exact) < 1e-6);
+        // Overflow saturates to a finite value.
+        let big = lanes(|v| pow(v, 128.0), 1e3);
+        assert!(big.is_finite() && big > 1e38);
+    }
+}

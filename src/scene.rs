@@ -1,0 +1,557 @@
+//! The JSON scene format (feature `serde`): a whole lighting state plus the points to shade,
+//! and the output format for their colors.
+//!
+//! The format is specified in `shared/scene-format.md`: eye coordinates, colors as RGBA
+//! arrays, light positions homogeneous; every field optional with OpenGL's default,
+//! including `lights[0]` defaulting to white diffuse and specular while other lights default
+//! to black; unknown fields rejected. [`Scene::from_json`] parses, applies the defaults and
+//! validates, reporting the first problem in one line that names the field. The state types
+//! implement `Serialize` / `Deserialize` in the same format; serialization writes every key
+//! explicitly, and numbers in their shortest form that reads back as the same f32.
+
+use crate::reference::Shaded;
+use crate::state::{
+    ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,
+    Material, StateError,
+};
+use core::fmt;
+use glam::{Vec3, Vec4};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LightModelDoc {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ambient: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    local_viewer: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    two_side: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    separate_specular: Option<bool>,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct MaterialDoc {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ambient: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    diffuse: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    specular: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    emission: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shininess: Option<f32>,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LightDoc {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ambient: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    diffuse: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    specular: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    position: Option<[f32; 4]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spot_direction: Option<[f32; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spot_exponent: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spot_cutoff: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    constant_attenuation: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    linear_attenuation: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    quadratic_attenuation: Option<f32>,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum FaceDoc {
+    Front,
+    Back,
+    FrontAndBack,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+enum ModeDoc {
+    Emission,
+    Ambient,
+    Diffuse,
+    Specular,
+    AmbientAndDiffuse,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ColorMaterialDoc {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    face: Option<FaceDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mode: Option<ModeDoc>,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct StateDoc {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    light_model: Option<LightModelDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    material: Option<MaterialDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    back_material: Option<MaterialDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    color_material: Option<ColorMaterialDoc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    normalize: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    clamp_vertex_color: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lights: Option<Vec<LightDoc>>,
+    /// The points of a scene file; a bare state ignores them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vertices: Option<Vec<VertexDoc>>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VertexDoc {
+    #[serde(default)]
+    position: [f32; 3],
+    #[serde(default = "default_normal")]
+    normal: [f32; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    color: Option<[f32; 4]>,
+}
+
+fn default_normal() -> [f32; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn v4(a: Option<[f32; 4]>, default: Vec4) -> Vec4 {
+    a.map_or(default, Vec4::from_array)
+}
+
+impl LightModelDoc {
+    fn to_state(&self) -> LightModel {
+        let d = LightModel::default();
+        LightModel {
+            ambient: v4(self.ambient, d.ambient),
+            local_viewer: self.local_viewer.unwrap_or(d.local_viewer),
+            two_side: self.two_side.unwrap_or(d.two_side),
+            color_control: match self.separate_specular {
+                Some(true) => ColorControl::SeparateSpecularColor,
+                Some(false) => ColorControl::SingleColor,
+                None => d.color_control,
+            },
+        }
+    }
+
+    fn from_state(m: &LightModel) -> Self {
+        Self {
+            ambient: Some(m.ambient.to_array()),
+            local_viewer: Some(m.local_viewer),
+            two_side: Some(m.two_side),
+            separate_specular: Some(m.separate_specular()),
+        }
+    }
+}
+
+impl MaterialDoc {
+    fn to_state(&self, d: Material) -> Material {
+        Material {
+            ambient: v4(self.ambient, d.ambient),
+            diffuse: v4(self.diffuse, d.diffuse),
+            specular: v4(self.specular, d.specular),
+            emission: v4(self.emission, d.emission),
+            shininess: self.shininess.unwrap_or(d.shininess),
+        }
+    }
+
+    fn from_state(m: &Material) -> Self {
+        Self {
+            ambient: Some(m.ambient.to_array()),
+            diffuse: Some(m.diffuse.to_array()),
+            specular: Some(m.specular.to_array()),
+            emission: Some(m.emission.to_array()),
+            shininess: Some(m.shininess),
+        }
+    }
+}
+
+impl LightDoc {
+    fn to_state(&self, d: Light) -> Light {
+        Light {
+            ambient: v4(self.ambient, d.ambient),
+            diffuse: v4(self.diffuse, d.diffuse),
+            specular: v4(self.specular, d.specular),
+            position: v4(self.position, d.position),
+            spot_direction: self
+                .spot_direction
+                .map_or(d.spot_direction, Vec3::from_array),
+            spot_exponent: self.spot_exponent.unwrap_or(d.spot_exponent),
+            spot_cutoff: self.spot_cutoff.unwrap_or(d.spot_cutoff),
+            constant_attenuation: self.constant_attenuation.unwrap_or(d.constant_attenuation),
+            linear_attenuation: self.linear_attenuation.unwrap_or(d.linear_attenuation),
+            quadratic_attenuation: self
+                .quadratic_attenuation
+                .unwrap_or(d.quadratic_attenuation),
+        }
+    }
+
+    fn from_state(l: &Light) -> Self {
+        Self {
+            ambient: Some(l.ambient.to_array()),
+            diffuse: Some(l.diffuse.to_array()),
+            specular: Some(l.specular.to_array()),
+            position: Some(l.position.to_array()),
+            spot_direction: Some(l.spot_direction.to_array()),
+            spot_exponent: Some(l.spot_exponent),
+            spot_cutoff: Some(l.spot_cutoff),
+            constant_attenuation: Some(l.constant_attenuation),
+            linear_attenuation: Some(l.linear_attenuation),
+            quadratic_attenuation: Some(l.quadratic_attenuation),
+        }
+    }
+}
+
+impl ColorMaterialDoc {
+    fn to_state(&self) -> ColorMaterial {
+        let d = ColorMaterial::default();
+        ColorMaterial {
+            face: self.face.map_or(d.face, |f| match f {
+                FaceDoc::Front => Face::Front,
+                FaceDoc::Back => Face::Back,
+                FaceDoc::FrontAndBack => Face::FrontAndBack,
+            }),
+            mode: self.mode.map_or(d.mode, |m| match m {
+                ModeDoc::Emission => ColorMaterialMode::Emission,
+                ModeDoc::Ambient => ColorMaterialMode::Ambient,
+                ModeDoc::Diffuse => ColorMaterialMode::Diffuse,
+                ModeDoc::Specular => ColorMaterialMode::Specular,
+                ModeDoc::AmbientAndDiffuse => ColorMaterialMode::AmbientAndDiffuse,
+            }),
+        }
+    }
+
+    fn from_state(c: &ColorMaterial) -> Self {
+        Self {
+            face: Some(match c.face {
+                Face::Front => FaceDoc::Front,
+                Face::Back => FaceDoc::Back,
+                Face::FrontAndBack => FaceDoc::FrontAndBack,
+            }),
+            mode: Some(match c.mode {
+                ColorMaterialMode::Emission => ModeDoc::Emission,
+                ColorMaterialMode::Ambient => ModeDoc::Ambient,
+                ColorMaterialMode::Diffuse => ModeDoc::Diffuse,
+                ColorMaterialMode::Specular => ModeDoc::Specular,
+                ColorMaterialMode::AmbientAndDiffuse => ModeDoc::AmbientAndDiffuse,
+            }),
+        }
+    }
+}
+
+impl StateDoc {
+    /// Applies OpenGL's defaults; light 0 defaults to white, the others to black.
+    fn to_state(&self) -> LightingState {
+        let d = LightingState::default();
+        LightingState {
+            light_model: self
+                .light_model
+                .as_ref()
+                .map_or(d.light_model, LightModelDoc::to_state),
+            material: self
+                .material
+                .as_ref()
+                .map_or(d.material, |m| m.to_state(Material::default())),
+            back_material: self
+                .back_material
+                .as_ref()
+                .map(|m| m.to_state(Material::default())),
+            lights: self
+                .lights
+                .iter()
+                .flatten()
+                .enumerate()
+                .map(|(i, l)| {
+                    l.to_state(if i == 0 {
+                        Light::light0()
+                    } else {
+                        Light::default()
+                    })
+                })
+                .collect(),
+            color_material: self.color_material.as_ref().map(ColorMaterialDoc::to_state),
+            normalize: self.normalize.unwrap_or(d.normalize),
+            clamp_vertex_color: self.clamp_vertex_color.unwrap_or(d.clamp_vertex_color),
+        }
+    }
+
+    fn from_state(s: &LightingState) -> Self {
+        Self {
+            light_model: Some(LightModelDoc::from_state(&s.light_model)),
+            material: Some(MaterialDoc::from_state(&s.material)),
+            back_material: s.back_material.as_ref().map(MaterialDoc::from_state),
+            color_material: s.color_material.as_ref().map(ColorMaterialDoc::from_state),
+            normalize: Some(s.normalize),
+            clamp_vertex_color: Some(s.clamp_vertex_color),
+            lights: Some(s.lights.iter().map(LightDoc::from_state).collect()),
+            vertices: None,
+        }
+    }
+}
+
+macro_rules! serde_via_doc {
+    ($ty:ty, $doc:ty, |$d:ident| $to:expr, |$s:ident| $from:expr) => {
+        impl Serialize for $ty {
+            fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                let $s = self;
+                let doc: $doc = $from;
+                doc.serialize(serializer)
+            }
+        }
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                let $d = <$doc>::deserialize(deserializer)?;
+                Ok($to)
+            }
+        }
+    };
+}
+
+serde_via_doc!(LightModel, LightModelDoc, |d| d.to_state(), |s| {
+    LightModelDoc::from_state(s)
+});
+serde_via_doc!(
+    Material,
+    MaterialDoc,
+    |d| d.to_state(Material::default()),
+    |s| { MaterialDoc::from_state(s) }
+);
+serde_via_doc!(Light, LightDoc, |d| d.to_state(Light::default()), |s| {
+    LightDoc::from_state(s)
+});
+serde_via_doc!(ColorMaterial, ColorMaterialDoc, |d| d.to_state(), |s| {
+    ColorMaterialDoc::from_state(s)
+});
+
+impl Serialize for LightingState {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        StateDoc::from_state(self).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for LightingState {
+    /// Reads a state and validates it: an invalid one is an error naming the field.
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let state = StateDoc::deserialize(deserializer)?.to_state();
+        state.validate().map_err(serde::de::Error::custom)?;
+        Ok(state)
+    }
+}
+
+/// One point of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneVertex {
+    /// Eye-space position (default the origin).
+    pub position: Vec3,
+    /// Eye-space normal (default OpenGL's initial normal, (0, 0, 1)).
+    pub normal: Vec3,
+    /// The current color; required while color material is enabled.
+    pub color: Option<Vec4>,
+}
+
+/// A lighting state and the points to shade with it.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Scene {
+    /// The state.
+    pub state: LightingState,
+    /// The points, in order.
+    pub vertices: Vec<SceneVertex>,
+}
+
+/// Why a scene file was rejected.
+#[derive(Debug)]
+pub enum SceneError {
+    /// Not JSON, or not the scene format (an unknown field, a wrong type or array length).
+    Parse(String),
+    /// A value OpenGL rejects.
+    Invalid(StateError),
+    /// A vertex lacks the color that color material needs.
+    MissingColor {
+        /// The vertex index.
+        vertex: usize,
+    },
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SceneError::Parse(m) => f.write_str(m),
+            SceneError::Invalid(e) => e.fmt(f),
+            SceneError::MissingColor { vertex } => write!(
+                f,
+                "vertices[{vertex}].color: missing, but color_material is enabled"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+fn parse<'a, T: Deserialize<'a>>(json: &'a str) -> Result<T, SceneError> {
+    let de = &mut serde_json::Deserializer::from_str(json);
+    let value: T = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        SceneError::Parse(if path == "." || path.is_empty() {
+            inner.to_string()
+        } else {
+            format!("{path}: {inner}")
+        })
+    })?;
+    Ok(value)
+}
+
+impl Scene {
+    /// Parses a scene, applies OpenGL's defaults and validates it.
+    pub fn from_json(json: &str) -> Result<Self, SceneError> {
+        let doc: StateDoc = parse(json)?;
+        let state = doc.to_state();
+        state.validate().map_err(SceneError::Invalid)?;
+        let mut vertices = Vec::with_capacity(doc.vertices.as_ref().map_or(0, Vec::len));
+        for (i, v) in doc.vertices.iter().flatten().enumerate() {
+            let vertex = SceneVertex {
+                position: Vec3::from_array(v.position),
+                normal: Vec3::from_array(v.normal),
+                color: v.color.map(Vec4::from_array),
+            };
+            let numbers = vertex
+                .position
+                .to_array()
+                .into_iter()
+                .chain(vertex.normal.to_array())
+                .chain(vertex.color.map(|c| c.to_array()).into_iter().flatten());
+            if numbers.clone().any(|x| !x.is_finite()) {
+                let bad = numbers
+                    .into_iter()
+                    .find(|x| !x.is_finite())
+                    .unwrap_or(f32::NAN);
+                return Err(SceneError::Parse(format!(
+                    "vertices[{i}]: {bad} is not a finite number"
+                )));
+            }
+            if state.color_material.is_some() && vertex.color.is_none() {
+                return Err(SceneError::MissingColor { vertex: i });
+            }
+            vertices.push(vertex);
+        }
+        Ok(Self { state, vertices })
+    }
+
+    /// Writes the scene with every key explicit.
+    pub fn to_json(&self) -> String {
+        let doc = StateDoc {
+            vertices: Some(
+                self.vertices
+                    .iter()
+                    .map(|v| VertexDoc {
+                        position: v.position.to_array(),
+                        normal: v.normal.to_array(),
+                        color: v.color.map(|c| c.to_array()),
+                    })
+                    .collect(),
+            ),
+            ..StateDoc::from_state(&self.state)
+        };
+        serde_json::to_string_pretty(&doc).expect("a scene always serializes")
+    }
+}
+
+/// The colors of a shaded scene, in the output format of `shared/scene-format.md`.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadeOutput {
+    /// The front color sum of each vertex.
+    pub colors: Vec<[f32; 4]>,
+    /// Front primary colors, with separate specular.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub primary: Option<Vec<[f32; 4]>>,
+    /// Front secondary colors, with separate specular.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub secondary: Option<Vec<[f32; 4]>>,
+    /// Back color sums, with two-sided lighting.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub back_colors: Option<Vec<[f32; 4]>>,
+    /// Back primary colors, with two-sided lighting and separate specular.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub back_primary: Option<Vec<[f32; 4]>>,
+    /// Back secondary colors, with two-sided lighting and separate specular.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub back_secondary: Option<Vec<[f32; 4]>>,
+}
+
+impl ShadeOutput {
+    /// Collects per-vertex results, with the streams `state` calls for.
+    pub fn from_shaded(state: &LightingState, shaded: &[Shaded]) -> Self {
+        let separate = state.light_model.separate_specular();
+        let two_side = state.light_model.two_side;
+        let front = |f: fn(&Shaded) -> Vec4| shaded.iter().map(|s| f(s).to_array()).collect();
+        let back = |f: fn(&crate::reference::FaceColors) -> Vec4| -> Vec<[f32; 4]> {
+            shaded
+                .iter()
+                .map(|s| s.back.as_ref().map_or(Vec4::ZERO, f).to_array())
+                .collect()
+        };
+        Self {
+            colors: front(|s| s.front.color),
+            primary: separate.then(|| front(|s| s.front.primary)),
+            secondary: separate.then(|| front(|s| s.front.secondary)),
+            back_colors: two_side.then(|| back(|f| f.color)),
+            back_primary: (two_side && separate).then(|| back(|f| f.primary)),
+            back_secondary: (two_side && separate).then(|| back(|f| f.secondary)),
+        }
+    }
+
+    /// Parses an output file (for comparing another implementation's colors).
+    pub fn from_json(json: &str) -> Result<Self, SceneError> {
+        parse(json)
+    }
+
+    /// Writes the output as JSON, one color per line.
+    pub fn to_json(&self) -> String {
+        let mut out = String::from("{\n");
+        let mut first = true;
+        let streams = [
+            ("colors", Some(&self.colors)),
+            ("primary", self.primary.as_ref()),
+            ("secondary", self.secondary.as_ref()),
+            ("back_colors", self.back_colors.as_ref()),
+            ("back_primary", self.back_primary.as_ref()),
+            ("back_secondary", self.back_secondary.as_ref()),
+        ];
+        for (name, stream) in streams {
+            let Some(stream) = stream else { continue };
+            if !first {
+                out.push_str(",\n");
+            }
+            first = false;
+            out.push_str(&format!("  \"{name}\": ["));
+            for (i, c) in stream.iter().enumerate() {
+                out.push_str(if i == 0 { "\n    " } else { ",\n    " });
+                out.push_str(&serde_json::to_string(c).expect("finite numbers serialize"));
+            }
+            out.push_str(if stream.is_empty() { "]" } else { "\n  ]" });
+        }
+        out.push_str("\n}\n");
+        out
+    }
+}

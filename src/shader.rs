@@ -1,0 +1,261 @@
+//! Prepared state: [`Shader::new`] validates a [`LightingState`] and precomputes, once,
+//! everything that depends only on state, as Mesa's TnL does on a state change.
+//!
+//! Per light and face: the material × light color products. Per face: emission + material
+//! ambient × scene ambient, and the shininess. Per light: its position divided by w, its kind
+//! (directional or positional), its attenuation (a constant when the linear and quadratic
+//! factors are zero), its normalized spot direction and cos(cutoff), and for a directional
+//! light the constant VP, spot factor and, with an infinite viewer, the constant halfway
+//! vector. The kernel (`kernel`) then does only per-point work.
+
+use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
+use glam::{Vec3, Vec4Swizzles};
+
+/// A validated lighting state, prepared for the SIMD kernel and the slice drivers.
+///
+/// ```
+/// use gl_lighting::{Light, LightingState, Shader};
+/// let shader = Shader::new(&LightingState::with_lights([Light::light0()])).unwrap();
+/// assert_eq!(shader.state().lights.len(), 1);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Shader {
+    pub(crate) state: LightingState,
+    pub(crate) lights: Vec<PreparedLight>,
+    /// The front face, then the back face with two-sided lighting.
+    pub(crate) faces: Vec<PreparedFace>,
+    pub(crate) local_viewer: bool,
+    pub(crate) separate_specular: bool,
+    pub(crate) clamp_vertex_color: bool,
+    pub(crate) normalize: bool,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct PreparedFace {
+    /// 0 for the front, 1 for the back.
+    pub index: usize,
+    pub material: Material,
+    /// The property that follows the point color under color material, if any.
+    pub tracks: Option<ColorMaterialMode>,
+    /// emission + ambient × scene ambient.
+    pub base: Vec3,
+    pub emission: Vec3,
+    pub scene_ambient: Vec3,
+    pub ambient_times_scene: Vec3,
+    pub shininess: f32,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct PreparedLight {
+    pub geometry: LightGeometry,
+    /// The light's ambient, diffuse and specular RGB.
+    pub color: [Vec3; 3],
+    /// Per face: material × light ambient, diffuse and specular.
+    pub products: [[Vec3; 3]; 2],
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum LightGeometry {
+    /// w = 0: VP is the same for every point, and so is the spot factor.
+    Directional {
+        vp: Vec3,
+        /// normalize(VP + (0, 0, 1)), used with an infinite viewer.
+        h_infinite: Vec3,
+        /// |VP + (0, 0, 1)|.
+        half_length: f32,
+        spot: f32,
+        spot_cone_margin: f32,
+    },
+    /// w != 0: the light sits at `position` (already divided by w).
+    Positional {
+        position: Vec3,
+        attenuation: Attenuation,
+        cone: Option<Cone>,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Attenuation {
+    /// k1 = k2 = 0: att = 1 / k0 everywhere.
+    Constant(f32),
+    Distance {
+        k0: f32,
+        k1: f32,
+        k2: f32,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Cone {
+    /// The unit spot direction ŝ.
+    pub direction: Vec3,
+    pub cos_cutoff: f32,
+    pub exponent: f32,
+}
+
+/// cos(cutoff) with cos(90°) exactly 0 (the reference path's rule).
+fn cos_cutoff(degrees: f32) -> f32 {
+    if degrees == 90.0 {
+        0.0
+    } else {
+        f64::from(degrees).to_radians().cos() as f32
+    }
+}
+
+/// The reference path's normalization, for the values the kernel takes as constants, so
+/// that state-only quantities are bit-identical to the reference's.
+fn normalize_or_zero(v: Vec3) -> Vec3 {
+    let len2 = v.length_squared();
+    if (f32::MIN_POSITIVE..=f32::MAX).contains(&len2) {
+        v / len2.sqrt()
+    } else {
+        Vec3::ZERO
+    }
+}
+
+impl Shader {
+    /// Validates `state` ([`LightingState::validate`]) and prepares it.
+    pub fn new(state: &LightingState) -> Result<Self, StateError> {
+        state.validate()?;
+        let two_side = state.light_model.two_side;
+        let scene_ambient = state.light_model.ambient.xyz();
+        let face = |index: usize| {
+            let material = if index == 0 {
+                state.material
+            } else {
+                *state.back()
+            };
+            let tracks = state.color_material.and_then(|cm| {
+                let on = if index == 0 {
+                    cm.face.includes_front()
+                } else {
+                    cm.face.includes_back()
+                };
+                on.then_some(cm.mode)
+            });
+            PreparedFace {
+                index,
+                material,
+                tracks,
+                base: material.emission.xyz() + material.ambient.xyz() * scene_ambient,
+                emission: material.emission.xyz(),
+                scene_ambient,
+                ambient_times_scene: material.ambient.xyz() * scene_ambient,
+                shininess: material.shininess,
+            }
+        };
+        let faces: Vec<PreparedFace> = if two_side {
+            vec![face(0), face(1)]
+        } else {
+            vec![face(0)]
+        };
+        let lights = state
+            .lights
+            .iter()
+            .map(|l| {
+                let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
+                let product = |m: &Material| {
+                    [
+                        m.ambient.xyz() * color[0],
+                        m.diffuse.xyz() * color[1],
+                        m.specular.xyz() * color[2],
+                    ]
+                };
+                let cone = l.is_spot().then(|| Cone {
+                    direction: normalize_or_zero(l.spot_direction),
+                    cos_cutoff: cos_cutoff(l.spot_cutoff),
+                    exponent: l.spot_exponent,
+                });
+                let geometry = if l.is_directional() {
+                    let vp = normalize_or_zero(l.position.xyz());
+                    let h = vp + Vec3::Z;
+                    let (spot, spot_cone_margin) = match cone {
+                        None => (1.0, f32::INFINITY),
+                        Some(c) => {
+                            let t = (-vp).dot(c.direction);
+                            let margin = t - c.cos_cutoff;
+                            let spot = if margin >= 0.0 {
+                                t.max(0.0).powf(c.exponent)
+                            } else {
+                                0.0
+                            };
+                            (spot, margin)
+                        }
+                    };
+                    LightGeometry::Directional {
+                        vp,
+                        h_infinite: normalize_or_zero(h),
+                        half_length: h.length(),
+                        spot,
+                        spot_cone_margin,
+                    }
+                } else {
+                    let attenuation = if l.linear_attenuation == 0.0
+                        && l.quadratic_attenuation == 0.0
+                    {
+                        Attenuation::Constant(1.0 / l.constant_attenuation.max(f32::MIN_POSITIVE))
+                    } else {
+                        Attenuation::Distance {
+                            k0: l.constant_attenuation,
+                            k1: l.linear_attenuation,
+                            k2: l.quadratic_attenuation,
+                        }
+                    };
+                    LightGeometry::Positional {
+                        position: l.position.xyz() / l.position.w,
+                        attenuation,
+                        cone,
+                    }
+                };
+                PreparedLight {
+                    geometry,
+                    color,
+                    products: [
+                        product(&faces[0].material),
+                        product(&faces[faces.len() - 1].material),
+                    ],
+                }
+            })
+            .collect();
+        Ok(Self {
+            state: state.clone(),
+            lights,
+            faces,
+            local_viewer: state.light_model.local_viewer,
+            separate_specular: state.light_model.separate_specular(),
+            clamp_vertex_color: state.clamp_vertex_color,
+            normalize: state.normalize,
+        })
+    }
+
+    /// The state this shader was prepared from.
+    pub fn state(&self) -> &LightingState {
+        &self.state
+    }
+
+    /// True when the state uses per-point colors (`GL_COLOR_MATERIAL` is enabled).
+    pub fn uses_point_colors(&self) -> bool {
+        self.state.color_material.is_some()
+    }
+}
+
+/// The instruction set the SIMD kernel was compiled for.
+///
+/// `wide` chooses its instructions at compile time: a default x86-64 build runs each
+/// `f32x8` as two SSE2 halves without FMA, while `RUSTFLAGS="-C target-cpu=native"` (or
+/// `-C target-cpu=x86-64-v3`) on an AVX2 machine gives 256-bit AVX2 with fused multiply-add.
+pub fn instruction_set() -> &'static str {
+    if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
+        "avx2+fma"
+    } else if cfg!(target_feature = "avx") {
+        "avx"
+    } else if cfg!(target_feature = "sse2") {
+        "sse2"
+    } else if cfg!(target_feature = "neon") {
+        "neon"
+    } else if cfg!(target_feature = "simd128") {
+        "wasm-simd128"
+    } else {
+        "scalar"
+    }
+}

@@ -1,0 +1,577 @@
+//! Lighting state and its validation: the values set by `glLight`, `glMaterial`,
+//! `glLightModel`, `glColorMaterial` and `glEnable(GL_NORMALIZE / GL_CLAMP_VERTEX_COLOR)`.
+//!
+//! Every type starts at OpenGL's defaults (rule R5 of the semantics digest), and
+//! [`LightingState::validate`] rejects exactly what OpenGL rejects with `GL_INVALID_VALUE`
+//! plus the values OpenGL leaves undefined (NaN, infinities, a positional light whose
+//! attenuation is identically zero, a spotlight with no direction). Errors name the field
+//! the way a scene file spells it, so `lights[2].spot_cutoff: 95 is not in [0, 90] and is
+//! not 180` points straight at the offending number.
+
+use core::fmt;
+use glam::{Vec3, Vec4};
+
+/// One light source: the parameters of `glLightfv(GL_LIGHTi, ...)`, in eye coordinates.
+///
+/// [`Light::default`] is OpenGL's default for `GL_LIGHT1` .. `GL_LIGHT7` (black diffuse and
+/// specular); [`Light::light0`] is the default of `GL_LIGHT0` (white diffuse and specular).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// `GL_AMBIENT`, default (0, 0, 0, 1).
+    pub ambient: Vec4,
+    /// `GL_DIFFUSE`, default (0, 0, 0, 1), or (1, 1, 1, 1) for light 0.
+    pub diffuse: Vec4,
+    /// `GL_SPECULAR`, default (0, 0, 0, 1), or (1, 1, 1, 1) for light 0.
+    pub specular: Vec4,
+    /// `GL_POSITION` in eye coordinates, homogeneous. `w = 0` is a directional light shining
+    /// along `-xyz`; otherwise the light sits at `xyz / w`. Default (0, 0, 1, 0).
+    pub position: Vec4,
+    /// `GL_SPOT_DIRECTION` in eye coordinates, default (0, 0, -1). Need not be unit length.
+    pub spot_direction: Vec3,
+    /// `GL_SPOT_EXPONENT` in [0, 128], default 0.
+    pub spot_exponent: f32,
+    /// `GL_SPOT_CUTOFF` in degrees: [0, 90], or 180 for "not a spotlight" (the default).
+    pub spot_cutoff: f32,
+    /// `GL_CONSTANT_ATTENUATION` (k0), default 1.
+    pub constant_attenuation: f32,
+    /// `GL_LINEAR_ATTENUATION` (k1), default 0.
+    pub linear_attenuation: f32,
+    /// `GL_QUADRATIC_ATTENUATION` (k2), default 0.
+    pub quadratic_attenuation: f32,
+}
+
+impl Default for Light {
+    /// OpenGL's default for every light except light 0: black diffuse and specular.
+    fn default() -> Self {
+        Self {
+            ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            position: Vec4::new(0.0, 0.0, 1.0, 0.0),
+            spot_direction: Vec3::new(0.0, 0.0, -1.0),
+            spot_exponent: 0.0,
+            spot_cutoff: 180.0,
+            constant_attenuation: 1.0,
+            linear_attenuation: 0.0,
+            quadratic_attenuation: 0.0,
+        }
+    }
+}
+
+impl Light {
+    /// OpenGL's default for `GL_LIGHT0`: like [`Light::default`] but with white diffuse and
+    /// specular, so that enabling light 0 alone lights a scene.
+    pub fn light0() -> Self {
+        Self {
+            diffuse: Vec4::ONE,
+            specular: Vec4::ONE,
+            ..Self::default()
+        }
+    }
+
+    /// A white directional light (diffuse and specular 1) shining from `direction` toward the
+    /// origin, i.e. `GL_POSITION = (direction, 0)`.
+    pub fn directional(direction: Vec3) -> Self {
+        Self {
+            position: direction.extend(0.0),
+            ..Self::light0()
+        }
+    }
+
+    /// A white positional light (diffuse and specular 1) at `position`, no attenuation.
+    pub fn positional(position: Vec3) -> Self {
+        Self {
+            position: position.extend(1.0),
+            ..Self::light0()
+        }
+    }
+
+    /// True when `GL_POSITION.w` is zero: the light is infinitely far away and has no
+    /// attenuation.
+    pub fn is_directional(&self) -> bool {
+        self.position.w == 0.0
+    }
+
+    /// True when `GL_SPOT_CUTOFF` is not 180, i.e. the spot cone applies.
+    pub fn is_spot(&self) -> bool {
+        self.spot_cutoff != 180.0
+    }
+}
+
+/// A surface material: the parameters of `glMaterialfv(face, ...)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// `GL_AMBIENT`, default (0.2, 0.2, 0.2, 1).
+    pub ambient: Vec4,
+    /// `GL_DIFFUSE`, default (0.8, 0.8, 0.8, 1). Its alpha is the alpha of the lit color.
+    pub diffuse: Vec4,
+    /// `GL_SPECULAR`, default (0, 0, 0, 1).
+    pub specular: Vec4,
+    /// `GL_EMISSION`, default (0, 0, 0, 1).
+    pub emission: Vec4,
+    /// `GL_SHININESS` in [0, 128], default 0.
+    pub shininess: f32,
+}
+
+impl Default for Material {
+    /// OpenGL's default material, the same for the front and the back face.
+    fn default() -> Self {
+        Self {
+            ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            diffuse: Vec4::new(0.8, 0.8, 0.8, 1.0),
+            specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            shininess: 0.0,
+        }
+    }
+}
+
+/// `GL_LIGHT_MODEL_COLOR_CONTROL`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColorControl {
+    /// `GL_SINGLE_COLOR` (the default): specular is added into the primary color.
+    #[default]
+    SingleColor,
+    /// `GL_SEPARATE_SPECULAR_COLOR`: specular goes to the secondary color, added after
+    /// texturing.
+    SeparateSpecularColor,
+}
+
+/// The light model: the parameters of `glLightModel`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightModel {
+    /// `GL_LIGHT_MODEL_AMBIENT`, the scene ambient, default (0.2, 0.2, 0.2, 1).
+    pub ambient: Vec4,
+    /// `GL_LIGHT_MODEL_LOCAL_VIEWER`, default false (the viewer is at infinity along +z).
+    pub local_viewer: bool,
+    /// `GL_LIGHT_MODEL_TWO_SIDE`, default false.
+    pub two_side: bool,
+    /// `GL_LIGHT_MODEL_COLOR_CONTROL`, default [`ColorControl::SingleColor`].
+    pub color_control: ColorControl,
+}
+
+impl Default for LightModel {
+    fn default() -> Self {
+        Self {
+            ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            local_viewer: false,
+            two_side: false,
+            color_control: ColorControl::SingleColor,
+        }
+    }
+}
+
+impl LightModel {
+    /// True with `GL_SEPARATE_SPECULAR_COLOR`.
+    pub fn separate_specular(&self) -> bool {
+        self.color_control == ColorControl::SeparateSpecularColor
+    }
+}
+
+/// A polygon face, as `glColorMaterial`'s `face` argument.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Face {
+    /// `GL_FRONT`.
+    Front,
+    /// `GL_BACK`.
+    Back,
+    /// `GL_FRONT_AND_BACK` (the default).
+    #[default]
+    FrontAndBack,
+}
+
+impl Face {
+    /// True when this face selection includes the front face.
+    pub fn includes_front(self) -> bool {
+        matches!(self, Face::Front | Face::FrontAndBack)
+    }
+
+    /// True when this face selection includes the back face.
+    pub fn includes_back(self) -> bool {
+        matches!(self, Face::Back | Face::FrontAndBack)
+    }
+}
+
+/// Which material property follows the current color under `GL_COLOR_MATERIAL`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColorMaterialMode {
+    /// `GL_EMISSION`.
+    Emission,
+    /// `GL_AMBIENT`.
+    Ambient,
+    /// `GL_DIFFUSE`.
+    Diffuse,
+    /// `GL_SPECULAR`.
+    Specular,
+    /// `GL_AMBIENT_AND_DIFFUSE` (the default).
+    #[default]
+    AmbientAndDiffuse,
+}
+
+/// `glColorMaterial(face, mode)` while `GL_COLOR_MATERIAL` is enabled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct ColorMaterial {
+    /// The face(s) whose material tracks the color.
+    pub face: Face,
+    /// The property that tracks the color.
+    pub mode: ColorMaterialMode,
+}
+
+impl ColorMaterial {
+    /// Applies the tracking to `material` of face `front_face` (true = front): returns the
+    /// material with the tracked property replaced by `color`. Shininess never tracks.
+    pub fn apply(&self, material: &Material, front_face: bool, color: Vec4) -> Material {
+        let tracks = if front_face {
+            self.face.includes_front()
+        } else {
+            self.face.includes_back()
+        };
+        let mut m = *material;
+        if tracks {
+            match self.mode {
+                ColorMaterialMode::Emission => m.emission = color,
+                ColorMaterialMode::Ambient => m.ambient = color,
+                ColorMaterialMode::Diffuse => m.diffuse = color,
+                ColorMaterialMode::Specular => m.specular = color,
+                ColorMaterialMode::AmbientAndDiffuse => {
+                    m.ambient = color;
+                    m.diffuse = color;
+                }
+            }
+        }
+        m
+    }
+}
+
+/// The complete fixed-function lighting state, with `GL_LIGHTING` enabled.
+///
+/// `LightingState::default()` is OpenGL's initial state with no light enabled; push
+/// [`Light::light0`] to get the classic "one white light" default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightingState {
+    /// `glLightModel` parameters.
+    pub light_model: LightModel,
+    /// The front material (`GL_FRONT`).
+    pub material: Material,
+    /// The back material (`GL_BACK`); `None` means the same as the front material. Used only
+    /// with two-sided lighting.
+    pub back_material: Option<Material>,
+    /// The enabled lights, in order. Any number works.
+    pub lights: Vec<Light>,
+    /// `GL_COLOR_MATERIAL`: `None` when disabled (the default).
+    pub color_material: Option<ColorMaterial>,
+    /// `GL_NORMALIZE`: normalize each normal before lighting. Default false: normals are used
+    /// as given, so a non-unit normal scales diffuse by |n| and specular by |n|^shininess.
+    pub normalize: bool,
+    /// `GL_CLAMP_VERTEX_COLOR`: clamp the primary and secondary colors to [0, 1] after
+    /// summing. Default true.
+    pub clamp_vertex_color: bool,
+}
+
+impl Default for LightingState {
+    fn default() -> Self {
+        Self {
+            light_model: LightModel::default(),
+            material: Material::default(),
+            back_material: None,
+            lights: Vec::new(),
+            color_material: None,
+            normalize: false,
+            clamp_vertex_color: true,
+        }
+    }
+}
+
+impl LightingState {
+    /// A state with OpenGL's defaults and the given lights enabled.
+    pub fn with_lights(lights: impl IntoIterator<Item = Light>) -> Self {
+        Self {
+            lights: lights.into_iter().collect(),
+            ..Self::default()
+        }
+    }
+
+    /// The material of the back face: the back material if set, else the front one.
+    pub fn back(&self) -> &Material {
+        self.back_material.as_ref().unwrap_or(&self.material)
+    }
+
+    /// Checks every value against OpenGL's rules; see [`StateError`] for what is rejected.
+    pub fn validate(&self) -> Result<(), StateError> {
+        check_vec4("light_model.ambient", self.light_model.ambient)?;
+        check_material("material", &self.material)?;
+        if let Some(back) = &self.back_material {
+            check_material("back_material", back)?;
+        }
+        for (i, light) in self.lights.iter().enumerate() {
+            check_light(&format!("lights[{i}]"), light)?;
+        }
+        Ok(())
+    }
+}
+
+/// What is wrong with a rejected value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StateErrorKind {
+    /// NaN or an infinity.
+    NotFinite,
+    /// Shininess or spot exponent outside [0, 128].
+    OutOfRange,
+    /// Spot cutoff outside [0, 90] and not 180.
+    BadSpotCutoff,
+    /// A negative attenuation factor.
+    NegativeAttenuation,
+    /// All three attenuation factors zero on a positional light (infinite light).
+    ZeroAttenuation,
+    /// A zero spot direction on a light whose cutoff is not 180 (no cone axis).
+    ZeroSpotDirection,
+}
+
+/// A rejected lighting state: which field, its value, and why.
+///
+/// Its `Display` is one line, for example
+/// `lights[2].spot_cutoff: 95 is not in [0, 90] and is not 180`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StateError {
+    /// The field path as a scene file spells it, e.g. `lights[2].spot_cutoff`.
+    pub field: String,
+    /// The offending value as written in the message.
+    pub value: String,
+    /// The rule it breaks.
+    pub kind: StateErrorKind,
+}
+
+impl fmt::Display for StateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let why = match self.kind {
+            StateErrorKind::NotFinite => "is not a finite number",
+            StateErrorKind::OutOfRange => "is not in [0, 128]",
+            StateErrorKind::BadSpotCutoff => "is not in [0, 90] and is not 180",
+            StateErrorKind::NegativeAttenuation => "is negative",
+            StateErrorKind::ZeroAttenuation => "is all zero on a positional light",
+            StateErrorKind::ZeroSpotDirection => {
+                "is the zero vector on a spotlight (spot_cutoff is not 180)"
+            }
+        };
+        write!(f, "{}: {} {}", self.field, self.value, why)
+    }
+}
+
+impl std::error::Error for StateError {}
+
+fn error(field: impl Into<String>, value: impl fmt::Display, kind: StateErrorKind) -> StateError {
+    StateError {
+        field: field.into(),
+        value: value.to_string(),
+        kind,
+    }
+}
+
+fn check_finite(field: &str, value: f32) -> Result<(), StateError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(error(field, value, StateErrorKind::NotFinite))
+    }
+}
+
+fn check_vec4(field: &str, v: Vec4) -> Result<(), StateError> {
+    for (i, c) in v.to_array().into_iter().enumerate() {
+        check_finite(&format!("{field}[{i}]"), c)?;
+    }
+    Ok(())
+}
+
+fn check_vec3(field: &str, v: Vec3) -> Result<(), StateError> {
+    for (i, c) in v.to_array().into_iter().enumerate() {
+        check_finite(&format!("{field}[{i}]"), c)?;
+    }
+    Ok(())
+}
+
+fn check_0_128(field: &str, value: f32) -> Result<(), StateError> {
+    check_finite(field, value)?;
+    if (0.0..=128.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(error(field, value, StateErrorKind::OutOfRange))
+    }
+}
+
+fn check_material(path: &str, m: &Material) -> Result<(), StateError> {
+    check_vec4(&format!("{path}.ambient"), m.ambient)?;
+    check_vec4(&format!("{path}.diffuse"), m.diffuse)?;
+    check_vec4(&format!("{path}.specular"), m.specular)?;
+    check_vec4(&format!("{path}.emission"), m.emission)?;
+    check_0_128(&format!("{path}.shininess"), m.shininess)
+}
+
+fn check_light(path: &str, l: &Light) -> Result<(), StateError> {
+    check_vec4(&format!("{path}.ambient"), l.ambient)?;
+    check_vec4(&format!("{path}.diffuse"), l.diffuse)?;
+    check_vec4(&format!("{path}.specular"), l.specular)?;
+    check_vec4(&format!("{path}.position"), l.position)?;
+    check_vec3(&format!("{path}.spot_direction"), l.spot_direction)?;
+    check_0_128(&format!("{path}.spot_exponent"), l.spot_exponent)?;
+    let cutoff_field = format!("{path}.spot_cutoff");
+    check_finite(&cutoff_field, l.spot_cutoff)?;
+    if !((0.0..=90.0).contains(&l.spot_cutoff) || l.spot_cutoff == 180.0) {
+        return Err(error(
+            cutoff_field,
+            l.spot_cutoff,
+            StateErrorKind::BadSpotCutoff,
+        ));
+    }
+    let k = [
+        ("constant_attenuation", l.constant_attenuation),
+        ("linear_attenuation", l.linear_attenuation),
+        ("quadratic_attenuation", l.quadratic_attenuation),
+    ];
+    for (name, value) in k {
+        let field = format!("{path}.{name}");
+        check_finite(&field, value)?;
+        if value < 0.0 {
+            return Err(error(field, value, StateErrorKind::NegativeAttenuation));
+        }
+    }
+    if !l.is_directional() && k.iter().all(|&(_, v)| v == 0.0) {
+        return Err(error(
+            path,
+            "attenuation (0, 0, 0)",
+            StateErrorKind::ZeroAttenuation,
+        ));
+    }
+    if l.is_spot() && l.spot_direction == Vec3::ZERO {
+        return Err(error(
+            format!("{path}.spot_direction"),
+            "[0, 0, 0]",
+            StateErrorKind::ZeroSpotDirection,
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_opengls() {
+        let l = Light::default();
+        assert_eq!(l.diffuse, Vec4::new(0.0, 0.0, 0.0, 1.0));
+        assert_eq!(l.specular, Vec4::new(0.0, 0.0, 0.0, 1.0));
+        assert_eq!(l.position, Vec4::new(0.0, 0.0, 1.0, 0.0));
+        assert_eq!(l.spot_direction, Vec3::new(0.0, 0.0, -1.0));
+        assert_eq!(l.spot_cutoff, 180.0);
+        assert_eq!(
+            (
+                l.constant_attenuation,
+                l.linear_attenuation,
+                l.quadratic_attenuation
+            ),
+            (1.0, 0.0, 0.0)
+        );
+        let l0 = Light::light0();
+        assert_eq!(l0.diffuse, Vec4::ONE);
+        assert_eq!(l0.specular, Vec4::ONE);
+        assert_eq!(l0.ambient, Vec4::new(0.0, 0.0, 0.0, 1.0));
+        let m = Material::default();
+        assert_eq!(m.ambient, Vec4::new(0.2, 0.2, 0.2, 1.0));
+        assert_eq!(m.diffuse, Vec4::new(0.8, 0.8, 0.8, 1.0));
+        assert_eq!(m.specular, Vec4::new(0.0, 0.0, 0.0, 1.0));
+        assert_eq!(m.shininess, 0.0);
+        let s = LightingState::default();
+        assert_eq!(s.light_model.ambient, Vec4::new(0.2, 0.2, 0.2, 1.0));
+        assert!(!s.light_model.local_viewer && !s.light_model.two_side);
+        assert!(s.color_material.is_none() && !s.normalize && s.clamp_vertex_color);
+        assert!(s.lights.is_empty());
+    }
+
+    fn rejected(f: impl FnOnce(&mut LightingState)) -> String {
+        let mut s =
+            LightingState::with_lights([Light::light0(), Light::default(), Light::default()]);
+        f(&mut s);
+        s.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn error_messages_name_field_and_value() {
+        assert_eq!(
+            rejected(|s| s.lights[2].spot_cutoff = 95.0),
+            "lights[2].spot_cutoff: 95 is not in [0, 90] and is not 180"
+        );
+        assert_eq!(
+            rejected(|s| s.material.shininess = 128.5),
+            "material.shininess: 128.5 is not in [0, 128]"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[1].spot_exponent = -1.0),
+            "lights[1].spot_exponent: -1 is not in [0, 128]"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[0].linear_attenuation = -0.5),
+            "lights[0].linear_attenuation: -0.5 is negative"
+        );
+        assert_eq!(
+            rejected(|s| s.light_model.ambient.z = f32::NAN),
+            "light_model.ambient[2]: NaN is not a finite number"
+        );
+        assert_eq!(
+            rejected(|s| s.back_material = Some(Material {
+                emission: Vec4::new(0.0, f32::INFINITY, 0.0, 1.0),
+                ..Material::default()
+            })),
+            "back_material.emission[1]: inf is not a finite number"
+        );
+        assert_eq!(
+            rejected(|s| {
+                s.lights[1].position.w = 1.0;
+                s.lights[1].constant_attenuation = 0.0;
+            }),
+            "lights[1]: attenuation (0, 0, 0) is all zero on a positional light"
+        );
+        assert_eq!(
+            rejected(|s| {
+                s.lights[0].spot_cutoff = 45.0;
+                s.lights[0].spot_direction = Vec3::ZERO;
+            }),
+            "lights[0].spot_direction: [0, 0, 0] is the zero vector on a spotlight (spot_cutoff is not 180)"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[0].spot_cutoff = f32::NAN),
+            "lights[0].spot_cutoff: NaN is not a finite number"
+        );
+    }
+
+    #[test]
+    fn boundary_values_are_accepted() {
+        let mut s = LightingState::with_lights([Light::light0()]);
+        for (cutoff, exponent, shininess) in
+            [(0.0, 0.0, 0.0), (90.0, 128.0, 128.0), (180.0, 1.0, 1.0)]
+        {
+            s.lights[0].spot_cutoff = cutoff;
+            s.lights[0].spot_exponent = exponent;
+            s.material.shininess = shininess;
+            assert_eq!(s.validate(), Ok(()), "cutoff {cutoff}");
+        }
+        // A zero spot direction is harmless when the cone is off, and a directional light
+        // needs no attenuation at all.
+        s.lights[0].spot_cutoff = 180.0;
+        s.lights[0].spot_direction = Vec3::ZERO;
+        s.lights[0].constant_attenuation = 0.0;
+        assert_eq!(s.validate(), Ok(()));
+    }
+
+    #[test]
+    fn cutoff_between_90_and_180_is_rejected() {
+        for c in [90.001, 179.9, 180.1, -0.001] {
+            let e = LightingState::with_lights([Light {
+                spot_cutoff: c,
+                ..Light::light0()
+            }])
+            .validate()
+            .unwrap_err();
+            assert_eq!(e.kind, StateErrorKind::BadSpotCutoff, "{c}");
+        }
+    }
+}
