@@ -66,11 +66,18 @@
 
 pub mod drivers;
 mod kernel;
+#[cfg(feature = "rayon")]
+pub mod parallel;
 pub mod reference;
+pub mod scenarios;
 #[cfg(feature = "serde")]
 pub mod scene;
 mod shader;
 pub mod state;
+#[cfg(feature = "proptest")]
+pub mod strategies;
+pub mod transform;
+pub mod verify;
 
 pub use drivers::{
     AosPoints, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError, SoaColorsMut,

@@ -1,0 +1,1 @@
+//! Multi-core slice driver (feature `rayon`; stub, being written).

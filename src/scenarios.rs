@@ -1,0 +1,1 @@
+//! The benchmark scenarios and their deterministic vertex generator (stub, being written).

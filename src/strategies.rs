@@ -1,0 +1,2 @@
+//! Public proptest strategies for lighting states and points (feature `proptest`; stub,
+//! being written).
