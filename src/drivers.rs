@@ -81,6 +81,10 @@ const PAD_NORMAL: Vec3 = Vec3::Z;
 pub trait PointSource {
     /// The number of points, or an error when the parts of the input disagree.
     fn len(&self) -> Result<usize, ShadeError>;
+    /// True when there are no points (or the parts disagree).
+    fn is_empty(&self) -> bool {
+        !matches!(self.len(), Ok(n) if n > 0)
+    }
     /// Loads points `start .. start + count` (`count` <= 8, in bounds) into a batch; lanes
     /// from `count` on are padding.
     fn load(&self, start: usize, count: usize) -> PointBatch;
@@ -263,8 +267,23 @@ impl ColorOutput {
 pub trait ColorTarget {
     /// The number of colors it holds.
     fn len(&self) -> usize;
+    /// True when it holds no colors.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// Stores lanes `0 .. count` of `c` at `start ..`; the drivers guarantee bounds.
     fn store(&mut self, start: usize, count: usize, c: &ColorX8);
+}
+
+impl<T: ColorTarget + ?Sized> ColorTarget for &mut T {
+    fn len(&self) -> usize {
+        (**self).len()
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
+        (**self).store(start, count, c);
+    }
 }
 
 /// Structure-of-arrays color output: one slice per channel.
@@ -356,7 +375,7 @@ impl ColorTarget for [[u8; 4]] {
 
 /// A set of color targets filled in one pass, each with the output it receives.
 pub struct Outputs<'a> {
-    targets: Vec<(ColorOutput, &'a mut dyn ColorTarget)>,
+    targets: Vec<(ColorOutput, Box<dyn ColorTarget + 'a>)>,
 }
 
 impl fmt::Debug for Outputs<'_> {
@@ -375,9 +394,9 @@ impl<'a> Outputs<'a> {
         }
     }
 
-    /// Adds `target`, which receives `output`.
-    pub fn with(mut self, output: ColorOutput, target: &'a mut dyn ColorTarget) -> Self {
-        self.targets.push((output, target));
+    /// Adds `target` (for example a `&mut [Vec4]`), which receives `output`.
+    pub fn with(mut self, output: ColorOutput, target: impl ColorTarget + 'a) -> Self {
+        self.targets.push((output, Box::new(target)));
         self
     }
 }

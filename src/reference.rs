@@ -36,6 +36,8 @@
 //! - **Distances saturate**: d and d² enter the attenuation clamped to `f32::MAX`, and the
 //!   attenuation denominator is clamped below at `f32::MIN_POSITIVE`, so a point at a light
 //!   with k0 = 0 gets a large finite attenuation instead of an infinity.
+//! - **Powers saturate**: (n⊙ĥ)^shininess, which can exceed 1 for a non-unit normal, is
+//!   clamped to `f32::MAX` rather than overflowing to infinity.
 //! - **Normals are used as given** unless `normalize` (GL_NORMALIZE) is set: a non-unit
 //!   normal scales diffuse by |n| and specular by |n|^shininess.
 //! - **Attenuation and spot scale the per-light ambient too**; emission and scene ambient
@@ -275,7 +277,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
     let h = vp + toward_eye;
     let n_dot_h = n.dot(normalize_or_zero(h)).max(0.0);
     let specular_coefficient = if specular_gate > 0.0 {
-        n_dot_h.powf(m.shininess)
+        n_dot_h.powf(m.shininess).min(f32::MAX)
     } else {
         0.0
     };

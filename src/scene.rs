@@ -19,7 +19,7 @@ use glam::{Vec3, Vec4};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 #[derive(Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a light_model object")]
 struct LightModelDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
     ambient: Option<[f32; 4]>,
@@ -32,7 +32,7 @@ struct LightModelDoc {
 }
 
 #[derive(Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a material object")]
 struct MaterialDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
     ambient: Option<[f32; 4]>,
@@ -47,7 +47,7 @@ struct MaterialDoc {
 }
 
 #[derive(Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a light object")]
 struct LightDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
     ambient: Option<[f32; 4]>,
@@ -90,7 +90,7 @@ enum ModeDoc {
 }
 
 #[derive(Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a color_material object")]
 struct ColorMaterialDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
     face: Option<FaceDoc>,
@@ -99,7 +99,7 @@ struct ColorMaterialDoc {
 }
 
 #[derive(Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a scene object")]
 struct StateDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
     light_model: Option<LightModelDoc>,
@@ -121,7 +121,7 @@ struct StateDoc {
 }
 
 #[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a vertex object")]
 struct VertexDoc {
     #[serde(default)]
     position: [f32; 3],

@@ -8,6 +8,7 @@
 //! light the constant VP, spot factor and, with an infinite viewer, the constant halfway
 //! vector. The kernel (`kernel`) then does only per-point work.
 
+use crate::kernel::math::Exponent;
 use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
 use glam::{Vec3, Vec4Swizzles};
 
@@ -42,7 +43,7 @@ pub(crate) struct PreparedFace {
     pub emission: Vec3,
     pub scene_ambient: Vec3,
     pub ambient_times_scene: Vec3,
-    pub shininess: f32,
+    pub shininess: Exponent,
 }
 
 #[derive(Clone, Debug)]
@@ -90,7 +91,10 @@ pub(crate) struct Cone {
     /// The unit spot direction ŝ.
     pub direction: Vec3,
     pub cos_cutoff: f32,
-    pub exponent: f32,
+    /// The spot exponent.
+    pub exponent: Exponent,
+    /// The same, for computing the constant spot factor of a directional light.
+    pub exponent_value: f32,
 }
 
 /// cos(cutoff) with cos(90°) exactly 0 (the reference path's rule).
@@ -141,7 +145,7 @@ impl Shader {
                 emission: material.emission.xyz(),
                 scene_ambient,
                 ambient_times_scene: material.ambient.xyz() * scene_ambient,
-                shininess: material.shininess,
+                shininess: Exponent::new(material.shininess),
             }
         };
         let faces: Vec<PreparedFace> = if two_side {
@@ -164,7 +168,8 @@ impl Shader {
                 let cone = l.is_spot().then(|| Cone {
                     direction: normalize_or_zero(l.spot_direction),
                     cos_cutoff: cos_cutoff(l.spot_cutoff),
-                    exponent: l.spot_exponent,
+                    exponent: Exponent::new(l.spot_exponent),
+                    exponent_value: l.spot_exponent,
                 });
                 let geometry = if l.is_directional() {
                     let vp = normalize_or_zero(l.position.xyz());
@@ -175,7 +180,7 @@ impl Shader {
                             let t = (-vp).dot(c.direction);
                             let margin = t - c.cos_cutoff;
                             let spot = if margin >= 0.0 {
-                                t.max(0.0).powf(c.exponent)
+                                t.max(0.0).powf(c.exponent_value)
                             } else {
                                 0.0
                             };

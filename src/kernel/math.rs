@@ -38,7 +38,7 @@ const LOG_P: [f32; 9] = [
     -1.666_805_8e-1,
     2.000_071_5e-1,
     -2.499_999_4e-1,
-    3.333_333_1e-1,
+    3.333_333e-1,
 ];
 
 /// Cephes `exp2f` coefficients: 2^f = 1 + f P(f), |f| <= 0.5.
@@ -68,17 +68,20 @@ fn log2(x: f32x8) -> f32x8 {
     let e = biased + (big & f32x8::ONE);
     let f = m - f32x8::ONE;
     let z = f * f;
-    let mut p = f32x8::splat(LOG_P[0]);
-    for &c in &LOG_P[1..] {
-        p = p.mul_add(f, f32x8::splat(c));
-    }
+    // P(f) by Estrin's scheme: half the dependency chain of Horner's, and the kernel is
+    // latency-bound on exactly this chain. c(i) is the coefficient of f^(8-i).
+    let c = |i: usize| f32x8::splat(LOG_P[i]);
+    let z2 = z * z;
+    let low = c(5).mul_add(f, c(6)).mul_add(z, c(7).mul_add(f, c(8)));
+    let high = c(1).mul_add(f, c(2)).mul_add(z, c(3).mul_add(f, c(4)));
+    let p = c(0).mul_add(z2 * z2, high.mul_add(z2, low));
     let y = (f * z).mul_add(p, f32x8::splat(-0.5) * z);
     // ln(m) = f + y; log2 = ln(m)·log2(e) + e, adding the small parts first.
     let log2e = f32x8::splat(core::f32::consts::LOG2_E);
     y.mul_add(log2e, f.mul_add(log2e, e))
 }
 
-/// `2^x` for x in [-127, 127]; values at -127 flush to 0.
+/// `2^x` for x in [-127, 128]: values that round to -127 flush to 0, to 128 give infinity.
 #[inline(always)]
 fn exp2(x: f32x8) -> f32x8 {
     // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
@@ -86,11 +89,14 @@ fn exp2(x: f32x8) -> f32x8 {
     let shifted = x + magic;
     let n = shifted - magic;
     let f = x - n;
-    let mut p = f32x8::splat(EXP2_P[0]);
-    for &c in &EXP2_P[1..] {
-        p = p.mul_add(f, f32x8::splat(c));
-    }
-    let mantissa = p.mul_add(f, f32x8::ONE);
+    // 1 + f P(f) by Estrin's scheme; c(i) is the coefficient of f^(6-i).
+    let c = |i: usize| f32x8::splat(EXP2_P[i]);
+    let f2 = f * f;
+    let low = c(3)
+        .mul_add(f, c(4))
+        .mul_add(f2, c(5).mul_add(f, f32x8::ONE));
+    let high = c(0).mul_add(f2, c(1).mul_add(f, c(2)));
+    let mantissa = high.mul_add(f2 * f2, low);
     // (n + 127) << 23 is 2^n; the bits of 1.5·2²³ above bit 8 shift out.
     let scale = f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23);
     mantissa * scale
@@ -98,16 +104,69 @@ fn exp2(x: f32x8) -> f32x8 {
 
 /// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1).
 ///
-/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results that would
-/// overflow saturate near `f32::MAX` instead of reaching infinity.
+/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results that overflow
+/// saturate at `f32::MAX` (the reference path's rule), never infinity.
 #[inline(always)]
 pub(crate) fn pow(x: f32x8, s: f32) -> f32x8 {
     let positive = x.simd_gt(f32x8::ZERO);
     let tiny = x.simd_lt(f32x8::splat(f32::MIN_POSITIVE));
     let x_scaled = tiny.select(x * f32x8::splat(16_777_216.0), x);
     let log = log2(x_scaled) - (tiny & f32x8::splat(24.0));
-    let e = (log * f32x8::splat(s)).fast_clamp(f32x8::splat(-127.0), f32x8::splat(127.0));
-    exp2(e) & positive
+    let e = (log * f32x8::splat(s)).fast_clamp(f32x8::splat(-127.0), f32x8::splat(128.0));
+    exp2(e).fast_min(f32x8::splat(f32::MAX)) & positive
+}
+
+/// A uniform exponent (shininess or spot exponent), classified once when the state is
+/// prepared so the kernel runs the cheapest exact-enough power for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Exponent {
+    /// x^0 = 1, including 0^0 (the crate's decided rule).
+    Zero,
+    /// A whole exponent: repeated squaring, a handful of multiplies instead of a log/exp pair.
+    Integer(u32),
+    /// Anything else in (0, 128]: [`pow`].
+    General(f32),
+}
+
+impl Exponent {
+    /// Classifies `s` (in [0, 128], as validation guarantees).
+    pub(crate) fn new(s: f32) -> Self {
+        if s == 0.0 {
+            Exponent::Zero
+        } else if s.fract() == 0.0 && s <= 128.0 {
+            Exponent::Integer(s as u32)
+        } else {
+            Exponent::General(s)
+        }
+    }
+
+    /// `x^s` for x >= 0, saturating at `f32::MAX`.
+    #[inline(always)]
+    pub(crate) fn pow(self, x: f32x8) -> f32x8 {
+        match self {
+            Exponent::Zero => f32x8::ONE,
+            Exponent::Integer(n) => powi(x, n),
+            Exponent::General(s) => pow(x, s),
+        }
+    }
+}
+
+/// `x^n` by repeated squaring, saturating at `f32::MAX`. Its relative error is at most
+/// about n/2 ulp, inside the s·2.4e-7 the accuracy rules allow a power term.
+#[inline(always)]
+fn powi(x: f32x8, n: u32) -> f32x8 {
+    let (mut base, mut n, mut acc) = (x, n, f32x8::ONE);
+    loop {
+        if n & 1 == 1 {
+            acc *= base;
+        }
+        n >>= 1;
+        if n == 0 {
+            break;
+        }
+        base *= base;
+    }
+    acc.fast_min(f32x8::splat(f32::MAX))
 }
 
 #[cfg(test)]
@@ -136,7 +195,7 @@ mod tests {
             worst_recip = worst_recip.max(rel(f64::from(lanes(recip, x)), 1.0 / xd));
             x *= 1.000_37;
         }
-        // Measured: rsqrt 2.9e-7, recip 2.0e-7 (AVX2+FMA); README quotes these.
+        println!("rsqrt {worst_rsqrt:.2e}, recip {worst_recip:.2e}");
         assert!(
             worst_rsqrt < 4e-7,
             "rsqrt worst relative error {worst_rsqrt:e}"
@@ -147,27 +206,79 @@ mod tests {
         );
     }
 
-    #[test]
-    fn pow_matches_f64_over_the_lighting_domain() {
-        let mut worst = 0.0f64;
-        for s in [
-            0.25f32, 0.5, 1.0, 2.0, 3.7, 8.0, 16.0, 32.0, 64.0, 100.0, 127.5, 128.0,
-        ] {
+    /// Worst errors of [`pow`] against f64 over x in [0, 1] (10⁵ steps) and s in (0, 128]:
+    /// `(relative error where x^s >= 0.05, relative error where x^s >= 1e-6, absolute error
+    /// below 1e-6)`.
+    fn pow_errors() -> (f64, f64, f64) {
+        let (mut near_one, mut visible, mut tiny) = (0.0f64, 0.0f64, 0.0f64);
+        let exponents = (1..=512).map(|i| i as f32 / 4.0).chain([0.01, 0.1, 0.3]);
+        for s in exponents {
             for i in 0..=100_000 {
                 let x = i as f32 / 100_000.0;
                 let exact = f64::from(x).powf(f64::from(s));
                 let got = f64::from(lanes(|v| pow(v, s), x));
-                // Relative error where the result matters, absolute below 1e-6.
+                if exact >= 0.05 {
+                    near_one = near_one.max(rel(got, exact));
+                } else if exact >= 1e-6 {
+                    visible = visible.max(rel(got, exact));
+                } else {
+                    tiny = tiny.max((got - exact).abs());
+                }
+            }
+        }
+        (near_one, visible.max(near_one), tiny)
+    }
+
+    #[test]
+    fn pow_matches_f64_over_the_lighting_domain() {
+        let (near_one, visible, tiny) = pow_errors();
+        println!(
+            "pow: rel {near_one:.2e} (>= 0.05), rel {visible:.2e} (>= 1e-6), abs {tiny:.2e} (< 1e-6)"
+        );
+        // The error grows like |ln(x^s)| * 1.2e-7: the f32 rounding of log2(x) and of
+        // s*log2(x), amplified by exp2. That is the "s x 2.4e-7" widening the property tests
+        // allow for power terms; the README quotes the measured figures.
+        assert!(
+            near_one < 1.0e-6,
+            "pow relative error {near_one:e} for results >= 0.05"
+        );
+        assert!(
+            visible < 3e-6,
+            "pow relative error {visible:e} for results >= 1e-6"
+        );
+        assert!(
+            tiny < 1e-7,
+            "pow absolute error {tiny:e} for results < 1e-6"
+        );
+    }
+
+    #[test]
+    fn powi_matches_f64() {
+        let (mut worst, mut worst_scaled) = (0.0f64, 0.0f64);
+        for n in 1..=128u32 {
+            for i in 0..=20_000 {
+                let x = i as f32 / 20_000.0;
+                let exact = f64::from(x).powi(n as i32);
+                let got = f64::from(lanes(|v| Exponent::Integer(n).pow(v), x));
                 let err = if exact < 1e-6 {
                     (got - exact).abs()
                 } else {
                     rel(got, exact)
                 };
                 worst = worst.max(err);
+                // Against the widening the accuracy rules allow a power term: n x 2.4e-7.
+                worst_scaled = worst_scaled.max(err / (f64::from(n) * 2.4e-7));
             }
         }
-        // Measured worst: 6.9e-7 relative (AVX2+FMA build).
-        assert!(worst < 1e-6, "pow worst error {worst:e}");
+        println!("powi: worst {worst:.2e}, worst / (n x 2.4e-7) = {worst_scaled:.2}");
+        assert!(
+            worst_scaled < 1.0,
+            "powi error {worst:e} exceeds n x 2.4e-7"
+        );
+        assert_eq!(lanes(|v| Exponent::Integer(128).pow(v), 2.0), f32::MAX);
+        assert_eq!(Exponent::new(0.0), Exponent::Zero);
+        assert_eq!(Exponent::new(32.0), Exponent::Integer(32));
+        assert_eq!(Exponent::new(2.5), Exponent::General(2.5));
     }
 
     #[test]

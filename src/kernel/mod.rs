@@ -237,15 +237,20 @@ fn geometry(light: &PreparedLight, v: Vec3x8, toward_eye: Option<Vec3x8>) -> Geo
             let (spot, spot_cone_margin) = match cone {
                 None => (f32x8::ONE, f32x8::splat(f32::INFINITY)),
                 Some(cone) => {
-                    let t = -vp.dot(Vec3x8::splat(cone.direction));
+                    // The cone test compares u = (-(P - V)).ŝ with cos·|P - V| instead of
+                    // t = u/|P - V| with cos: the correctly rounded sqrt keeps the exact cases
+                    // exact (a point on the axis of a 0° cone, t = 0 at 90°), which the
+                    // rsqrt estimate in t would miss by an ulp. A point at the light (VP = 0)
+                    // takes the reference's t = 0.
+                    let u = -to_light.dot(Vec3x8::splat(cone.direction));
+                    let t = u * inv;
                     let cos = f32x8::splat(cone.cos_cutoff);
-                    let inside = t.simd_ge(cos);
-                    let power = if cone.exponent == 0.0 {
-                        f32x8::ONE
-                    } else {
-                        math::pow(t.fast_max(f32x8::ZERO), cone.exponent)
-                    };
-                    (power & inside, t - cos)
+                    let cos_d = cos * len2.sqrt();
+                    let at_light = inv.simd_eq(f32x8::ZERO);
+                    let inside = at_light.select(cos.simd_le(f32x8::ZERO), u.simd_ge(cos_d));
+                    let margin = at_light.select(-cos, (u - cos_d) * inv);
+                    let power = cone.exponent.pow(t.fast_max(f32x8::ZERO));
+                    (power & inside, margin)
                 }
             };
             let h = vp + toward_eye.unwrap_or(z);
@@ -342,16 +347,18 @@ fn emission_plus_ambient(rgb: Vec3x8, scene_ambient: Vec3, emission: Vec3) -> Ve
 }
 
 impl Shader {
-    /// The kernel: lights one batch, handing every term to `sink`.
+    /// The kernel: lights one batch, handing every term to `sink`. `FACES` (1, or 2 with
+    /// two-sided lighting) is a constant so the face loops unroll and the sink's per-face
+    /// accumulators stay in registers.
     #[inline(always)]
-    pub(crate) fn run<S: Sink>(&self, batch: &PointBatch, sink: &mut S) {
+    pub(crate) fn run<S: Sink, const FACES: usize>(&self, batch: &PointBatch, sink: &mut S) {
         let v = batch.position;
         let n = if self.normalize {
             normalize_or_zero(batch.normal).0
         } else {
             batch.normal
         };
-        let faces = &self.faces[..];
+        let faces = &self.faces[..FACES];
         for face in faces {
             let (rgb, alpha) = base(face, &batch.color);
             sink.base(face.index, rgb, alpha);
@@ -372,11 +379,7 @@ impl Shader {
                 let gate = n_dot_vp_signed.simd_gt(f32x8::ZERO);
                 let n_dot_vp = n_dot_vp_signed.fast_max(f32x8::ZERO);
                 let n_dot_h = n_dot_h_signed.fast_max(f32x8::ZERO);
-                let power = if face.shininess == 0.0 {
-                    f32x8::ONE
-                } else {
-                    math::pow(n_dot_h, face.shininess)
-                };
+                let power = face.shininess.pow(n_dot_h);
                 let [ambient_product, diffuse_product, specular_product] =
                     products(face, light, &batch.color);
                 sink.light(
@@ -406,16 +409,25 @@ impl Shader {
     /// Lights 8 points at once.
     #[inline]
     pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
+        if self.faces.len() == 2 {
+            self.shade_faces::<2>(batch)
+        } else {
+            self.shade_faces::<1>(batch)
+        }
+    }
+
+    #[inline(always)]
+    fn shade_faces<const FACES: usize>(&self, batch: &PointBatch) -> BatchColors {
         let mut acc = Accumulate {
             separate_specular: self.separate_specular,
             primary: [Vec3x8::default(); 2],
             secondary: [Vec3x8::default(); 2],
             alpha: [f32x8::ZERO; 2],
         };
-        self.run(batch, &mut acc);
+        self.run::<_, FACES>(batch, &mut acc);
         BatchColors {
             front: acc.finish(0, self.clamp_vertex_color),
-            back: if self.faces.len() > 1 {
+            back: if FACES == 2 {
                 acc.finish(1, self.clamp_vertex_color)
             } else {
                 FaceColorsX8::default()
@@ -430,7 +442,11 @@ impl Shader {
             faces: [Vec::new(), Vec::new()],
             base: [(Vec3x8::default(), f32x8::ZERO); 2],
         };
-        self.run(batch, &mut rec);
+        if self.faces.len() == 2 {
+            self.run::<_, 2>(batch, &mut rec);
+        } else {
+            self.run::<_, 1>(batch, &mut rec);
+        }
         let face = |f: usize, i: usize| FaceTerms {
             base: rec.base[f].0.lane(i),
             alpha: rec.base[f].1.as_array()[i],
