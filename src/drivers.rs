@@ -1,7 +1,8 @@
 //! Slice drivers: shade whole arrays of points, in any layout and any length, through the
 //! 8-lane kernel.
 //!
-//! One generic loop ([`Shader::shade`]) walks the input 8 points at a time. A
+//! One generic loop ([`Shader::shade`]) walks the input 8 points at a time (two batches per
+//! kernel pass where it can, for instruction-level parallelism). A
 //! [`PointSource`] loads each batch from its layout (structure-of-arrays slices, glam
 //! vectors, or interleaved [`Vertex`] records) and an [`Output`] stores it (SoA channels,
 //! `Vec4`s, or packed RGBA8). The last, partial batch is padded with a harmless point, run
@@ -456,6 +457,17 @@ impl Shader {
         let n = points.len()?;
         out.check_len(n)?;
         let mut start = 0;
+        // Two batches per kernel pass while they last (bit-for-bit the same colors as one
+        // at a time, with twice the independent work for the core to overlap).
+        while n - start >= 2 * LANES {
+            let [a, b] = self.shade_batch_pair(
+                &points.load(start, LANES),
+                &points.load(start + LANES, LANES),
+            );
+            out.store(start, LANES, &a);
+            out.store(start + LANES, LANES, &b);
+            start += 2 * LANES;
+        }
         while start < n {
             let count = (n - start).min(LANES);
             let colors = self.shade_batch(&points.load(start, count));

@@ -33,11 +33,11 @@ pub struct Shader {
 
 #[derive(Clone, Debug)]
 pub(crate) struct PreparedFace {
-    /// 0 for the front, 1 for the back.
-    pub index: usize,
     pub material: Material,
     /// The property that follows the point color under color material, if any.
     pub tracks: Option<ColorMaterialMode>,
+    /// Whether the ambient, diffuse and specular products follow the point color.
+    pub tracked: [bool; 3],
     /// emission + ambient × scene ambient.
     pub base: Vec3,
     pub emission: Vec3,
@@ -137,10 +137,17 @@ impl Shader {
                 };
                 on.then_some(cm.mode)
             });
+            let tracked = match tracks {
+                None | Some(ColorMaterialMode::Emission) => [false; 3],
+                Some(ColorMaterialMode::Ambient) => [true, false, false],
+                Some(ColorMaterialMode::Diffuse) => [false, true, false],
+                Some(ColorMaterialMode::Specular) => [false, false, true],
+                Some(ColorMaterialMode::AmbientAndDiffuse) => [true, true, false],
+            };
             PreparedFace {
-                index,
                 material,
                 tracks,
+                tracked,
                 base: material.emission.xyz() + material.ambient.xyz() * scene_ambient,
                 emission: material.emission.xyz(),
                 scene_ambient,

@@ -5,30 +5,31 @@
 //! relative error up to 1.5·2⁻¹²); one Newton-Raphson step each brings them to about
 //! 2⁻²² (the measured worst cases are in the tests below and in the README). `powf_simd` is
 //! general-purpose and slow, so [`pow`] is a dedicated `exp2(s·log2 x)` for x >= 0 and a
-//! uniform exponent s > 0, built on Cephes' `logf` and `exp2f` polynomials. Everything here
-//! uses only operations every `wide` backend has (SSE2 included), and bit tricks instead of
-//! int/float conversions, which `wide` only vectorises with AVX2.
+//! uniform exponent s > 0, built on Cephes' `logf` and `exp2f` polynomials, and whole
+//! exponents use repeated squaring. Everything is generic over [`Lanes`] and uses only
+//! operations every `wide` backend has (SSE2 included).
 
-use wide::{f32x8, u32x8};
+use super::simd::Lanes;
 
 /// `1 / sqrt(x)` to about 2⁻²² relative, for normal, finite `x > 0`.
 #[inline(always)]
-pub(crate) fn rsqrt(x: f32x8) -> f32x8 {
-    let y = x.recip_sqrt();
+pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
+    let y = x.rsqrt_estimate();
     // Newton step y' = y (1.5 - 0.5 x y²).
-    let half_x_y = (f32x8::splat(0.5) * x) * y;
-    y * half_x_y.mul_neg_add(y, f32x8::splat(1.5))
+    let half_x_y = (L::splat(0.5) * x) * y;
+    y * half_x_y.mul_neg_add(y, L::splat(1.5))
 }
 
 /// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
 #[inline(always)]
-pub(crate) fn recip(x: f32x8) -> f32x8 {
-    let y = x.recip();
+pub(crate) fn recip<L: Lanes>(x: L) -> L {
+    let y = x.recip_estimate();
     // Newton step y' = y (2 - x y).
-    y * x.mul_neg_add(y, f32x8::splat(2.0))
+    y * x.mul_neg_add(y, L::splat(2.0))
 }
 
-/// Cephes `logf` minimax coefficients for ln(1 + f) = f - f²/2 + f³ P(f), |f| <= 0.414.
+/// Cephes `logf` minimax coefficients for ln(1 + f) = f - f²/2 + f³ P(f), |f| <= 0.414;
+/// `LOG_P[i]` is the coefficient of f^(8-i) in P.
 const LOG_P: [f32; 9] = [
     7.037_683_6e-2,
     -1.151_461_1e-1,
@@ -41,7 +42,8 @@ const LOG_P: [f32; 9] = [
     3.333_333e-1,
 ];
 
-/// Cephes `exp2f` coefficients: 2^f = 1 + f P(f), |f| <= 0.5.
+/// Cephes `exp2f` coefficients: 2^f = 1 + f P(f), |f| <= 0.5; `EXP2_P[i]` is the
+/// coefficient of f^(5-i) in P.
 const EXP2_P: [f32; 6] = [
     1.535_336_2e-4,
     1.339_887_4e-3,
@@ -51,55 +53,44 @@ const EXP2_P: [f32; 6] = [
     6.931_472e-1,
 ];
 
-/// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
-const TWO_POW_23_BITS: u32 = 0x4B00_0000;
-
 /// `log2(x)` for normal, finite `x > 0`.
 #[inline(always)]
-fn log2(x: f32x8) -> f32x8 {
-    let bits = x.to_bits();
-    // Biased exponent as a float without an int->float conversion.
-    let biased = f32x8::from_bits((bits >> 23) | u32x8::splat(TWO_POW_23_BITS))
-        - f32x8::splat(8_388_608.0 + 127.0);
-    // Mantissa in [1, 2), folded to [sqrt(1/2), sqrt(2)) so |f| stays small.
-    let m = f32x8::from_bits((bits & u32x8::splat(0x007F_FFFF)) | u32x8::splat(0x3F80_0000));
-    let big = m.simd_gt(f32x8::splat(core::f32::consts::SQRT_2));
-    let m = big.select(m * f32x8::splat(0.5), m);
-    let e = biased + (big & f32x8::ONE);
-    let f = m - f32x8::ONE;
+fn log2<L: Lanes>(x: L) -> L {
+    let (biased, m) = x.exponent_mantissa();
+    // Fold the mantissa to [sqrt(1/2), sqrt(2)) so |f| stays small.
+    let big = m.simd_gt(L::splat(core::f32::consts::SQRT_2));
+    let m = big.select(m * L::splat(0.5), m);
+    let e = biased + (big & L::splat(1.0)) - L::splat(127.0);
+    let f = m - L::splat(1.0);
     let z = f * f;
     // P(f) by Estrin's scheme: half the dependency chain of Horner's, and the kernel is
-    // latency-bound on exactly this chain. c(i) is the coefficient of f^(8-i).
-    let c = |i: usize| f32x8::splat(LOG_P[i]);
+    // latency-bound on exactly this chain.
+    let c = |i: usize| L::splat(LOG_P[i]);
     let z2 = z * z;
     let low = c(5).mul_add(f, c(6)).mul_add(z, c(7).mul_add(f, c(8)));
     let high = c(1).mul_add(f, c(2)).mul_add(z, c(3).mul_add(f, c(4)));
     let p = c(0).mul_add(z2 * z2, high.mul_add(z2, low));
-    let y = (f * z).mul_add(p, f32x8::splat(-0.5) * z);
+    let y = (f * z).mul_add(p, L::splat(-0.5) * z);
     // ln(m) = f + y; log2 = ln(m)·log2(e) + e, adding the small parts first.
-    let log2e = f32x8::splat(core::f32::consts::LOG2_E);
+    let log2e = L::splat(core::f32::consts::LOG2_E);
     y.mul_add(log2e, f.mul_add(log2e, e))
 }
 
 /// `2^x` for x in [-127, 128]: values that round to -127 flush to 0, to 128 give infinity.
 #[inline(always)]
-fn exp2(x: f32x8) -> f32x8 {
+fn exp2<L: Lanes>(x: L) -> L {
     // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
-    let magic = f32x8::splat(12_582_912.0);
+    let magic = L::splat(12_582_912.0);
     let shifted = x + magic;
-    let n = shifted - magic;
-    let f = x - n;
+    let f = x - (shifted - magic);
     // 1 + f P(f) by Estrin's scheme; c(i) is the coefficient of f^(6-i).
-    let c = |i: usize| f32x8::splat(EXP2_P[i]);
+    let c = |i: usize| L::splat(EXP2_P[i]);
     let f2 = f * f;
     let low = c(3)
         .mul_add(f, c(4))
-        .mul_add(f2, c(5).mul_add(f, f32x8::ONE));
+        .mul_add(f2, c(5).mul_add(f, L::splat(1.0)));
     let high = c(0).mul_add(f2, c(1).mul_add(f, c(2)));
-    let mantissa = high.mul_add(f2 * f2, low);
-    // (n + 127) << 23 is 2^n; the bits of 1.5·2²³ above bit 8 shift out.
-    let scale = f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23);
-    mantissa * scale
+    high.mul_add(f2 * f2, low) * L::two_to_the(shifted)
 }
 
 /// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1).
@@ -107,13 +98,15 @@ fn exp2(x: f32x8) -> f32x8 {
 /// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results that overflow
 /// saturate at `f32::MAX` (the reference path's rule), never infinity.
 #[inline(always)]
-pub(crate) fn pow(x: f32x8, s: f32) -> f32x8 {
-    let positive = x.simd_gt(f32x8::ZERO);
-    let tiny = x.simd_lt(f32x8::splat(f32::MIN_POSITIVE));
-    let x_scaled = tiny.select(x * f32x8::splat(16_777_216.0), x);
-    let log = log2(x_scaled) - (tiny & f32x8::splat(24.0));
-    let e = (log * f32x8::splat(s)).fast_clamp(f32x8::splat(-127.0), f32x8::splat(128.0));
-    exp2(e).fast_min(f32x8::splat(f32::MAX)) & positive
+pub(crate) fn pow<L: Lanes>(x: L, s: f32) -> L {
+    let positive = x.simd_gt(L::splat(0.0));
+    let tiny = x.simd_lt(L::splat(f32::MIN_POSITIVE));
+    let x_scaled = tiny.select(x * L::splat(16_777_216.0), x);
+    let log = log2(x_scaled) - (tiny & L::splat(24.0));
+    let e = (log * L::splat(s))
+        .fast_max(L::splat(-127.0))
+        .fast_min(L::splat(128.0));
+    exp2(e).fast_min(L::splat(f32::MAX)) & positive
 }
 
 /// A uniform exponent (shininess or spot exponent), classified once when the state is
@@ -142,9 +135,9 @@ impl Exponent {
 
     /// `x^s` for x >= 0, saturating at `f32::MAX`.
     #[inline(always)]
-    pub(crate) fn pow(self, x: f32x8) -> f32x8 {
+    pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
         match self {
-            Exponent::Zero => f32x8::ONE,
+            Exponent::Zero => L::splat(1.0),
             Exponent::Integer(n) => powi(x, n),
             Exponent::General(s) => pow(x, s),
         }
@@ -154,24 +147,30 @@ impl Exponent {
 /// `x^n` by repeated squaring, saturating at `f32::MAX`. Its relative error is at most
 /// about n/2 ulp, inside the s·2.4e-7 the accuracy rules allow a power term.
 #[inline(always)]
-fn powi(x: f32x8, n: u32) -> f32x8 {
-    let (mut base, mut n, mut acc) = (x, n, f32x8::ONE);
-    loop {
+fn powi<L: Lanes>(x: L, n: u32) -> L {
+    // Skip the trailing zero bits first, so the common powers of two are pure squaring.
+    let mut base = x;
+    let mut n = n;
+    while n & 1 == 0 {
+        base = base * base;
+        n >>= 1;
+    }
+    let mut acc = base;
+    n >>= 1;
+    while n != 0 {
+        base = base * base;
         if n & 1 == 1 {
-            acc *= base;
+            acc = acc * base;
         }
         n >>= 1;
-        if n == 0 {
-            break;
-        }
-        base *= base;
     }
-    acc.fast_min(f32x8::splat(f32::MAX))
+    acc.fast_min(L::splat(f32::MAX))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wide::f32x8;
 
     fn lanes(f: impl Fn(f32x8) -> f32x8, x: f32) -> f32 {
         f(f32x8::splat(x)).to_array()[3]

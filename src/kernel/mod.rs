@@ -12,120 +12,233 @@
 
 pub(crate) mod lanes;
 pub(crate) mod math;
+pub(crate) mod simd;
 
 use crate::reference::{FaceTerms, LightTerms, Terms};
 use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
 use lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use simd::{Lanes, X2};
 use wide::f32x8;
 
-/// One light's terms for one face, in lanes. Colors are RGB in a [`Vec3x8`].
-pub(crate) struct LightLanes {
-    pub attenuation: f32x8,
-    pub spot: f32x8,
-    /// All-ones where f_i = 1.
-    pub gate: f32x8,
-    pub n_dot_vp: f32x8,
-    pub n_dot_h: f32x8,
-    /// att·spot, the factor of the ambient product.
-    pub ambient_coefficient: f32x8,
-    /// att·spot·(n⊙VP).
-    pub diffuse_coefficient: f32x8,
-    /// att·spot·f_i·(n⊙ĥ)^s.
-    pub specular_coefficient: f32x8,
-    pub ambient_product: Vec3x8,
-    pub diffuse_product: Vec3x8,
-    pub specular_product: Vec3x8,
-    pub n_dot_vp_signed: f32x8,
-    pub spot_cone_margin: f32x8,
-    pub half_length: f32x8,
+/// A 3-vector (or an RGB color) in lanes of `L`.
+#[derive(Clone, Copy)]
+pub(crate) struct V3<L> {
+    pub x: L,
+    pub y: L,
+    pub z: L,
 }
 
-/// Receives what the kernel computes. Face 0 is the front, face 1 the back.
-pub(crate) trait Sink {
-    /// The face's emission + scene ambient, and its alpha.
-    fn base(&mut self, face: usize, rgb: Vec3x8, alpha: f32x8);
-    /// Light `index`'s terms for `face`.
-    fn light(&mut self, face: usize, index: usize, terms: &LightLanes);
-}
+impl<L: Lanes> V3<L> {
+    #[inline(always)]
+    fn splat(v: Vec3) -> Self {
+        Self {
+            x: L::splat(v.x),
+            y: L::splat(v.y),
+            z: L::splat(v.z),
+        }
+    }
 
-/// The fast path's sink: fused multiply-adds into the primary and secondary sums.
-struct Accumulate {
-    separate_specular: bool,
-    primary: [Vec3x8; 2],
-    secondary: [Vec3x8; 2],
-    alpha: [f32x8; 2],
-}
+    #[inline(always)]
+    fn dot(self, o: Self) -> L {
+        self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
+    }
 
-#[inline(always)]
-fn fma3(k: f32x8, c: Vec3x8, acc: Vec3x8) -> Vec3x8 {
-    Vec3x8 {
-        x: k.mul_add(c.x, acc.x),
-        y: k.mul_add(c.y, acc.y),
-        z: k.mul_add(c.z, acc.z),
+    #[inline(always)]
+    fn scale(self, s: L) -> Self {
+        Self {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+
+    /// `acc + k * self`, lane-wise fused.
+    #[inline(always)]
+    fn mul_add_to(self, k: L, acc: Self) -> Self {
+        Self {
+            x: k.mul_add(self.x, acc.x),
+            y: k.mul_add(self.y, acc.y),
+            z: k.mul_add(self.z, acc.z),
+        }
     }
 }
 
-impl Sink for Accumulate {
+/// The per-point inputs in lanes of `L`: position, normal, current color (RGBA).
+#[derive(Clone, Copy)]
+pub(crate) struct Points<L> {
+    pub position: V3<L>,
+    pub normal: V3<L>,
+    pub rgb: V3<L>,
+    pub alpha: L,
+}
+
+impl Points<f32x8> {
     #[inline(always)]
-    fn base(&mut self, face: usize, rgb: Vec3x8, alpha: f32x8) {
+    fn from_batch(b: &PointBatch) -> Self {
+        let v = |v: &Vec3x8| V3 {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        };
+        Self {
+            position: v(&b.position),
+            normal: v(&b.normal),
+            rgb: V3 {
+                x: b.color.r,
+                y: b.color.g,
+                z: b.color.b,
+            },
+            alpha: b.color.a,
+        }
+    }
+}
+
+impl Points<X2> {
+    #[inline(always)]
+    fn from_pair(a: &PointBatch, b: &PointBatch) -> Self {
+        let (a, b) = (Points::from_batch(a), Points::from_batch(b));
+        let v = |a: V3<f32x8>, b: V3<f32x8>| V3 {
+            x: X2(a.x, b.x),
+            y: X2(a.y, b.y),
+            z: X2(a.z, b.z),
+        };
+        Self {
+            position: v(a.position, b.position),
+            normal: v(a.normal, b.normal),
+            rgb: v(a.rgb, b.rgb),
+            alpha: X2(a.alpha, b.alpha),
+        }
+    }
+}
+
+/// One light's terms for one face, in lanes.
+pub(crate) struct LightLanes<L> {
+    pub attenuation: L,
+    pub spot: L,
+    /// All-ones where f_i = 1.
+    pub gate: L,
+    pub n_dot_vp: L,
+    pub n_dot_h: L,
+    /// att·spot, the factor of the ambient product.
+    pub ambient_coefficient: L,
+    /// att·spot·(n⊙VP).
+    pub diffuse_coefficient: L,
+    /// att·spot·f_i·(n⊙ĥ)^s.
+    pub specular_coefficient: L,
+    pub ambient_product: V3<L>,
+    pub diffuse_product: V3<L>,
+    pub specular_product: V3<L>,
+    pub n_dot_vp_signed: L,
+    pub spot_cone_margin: L,
+    pub half_length: L,
+}
+
+/// Receives what the kernel computes. Face 0 is the front, face 1 the back.
+pub(crate) trait Sink<L> {
+    /// The face's emission + scene ambient, and its alpha.
+    fn base(&mut self, face: usize, rgb: V3<L>, alpha: L);
+    /// Light `index`'s terms for `face`.
+    fn light(&mut self, face: usize, index: usize, terms: &LightLanes<L>);
+}
+
+/// The fast path's sink: fused multiply-adds into the primary and secondary sums.
+struct Accumulate<L> {
+    separate_specular: bool,
+    primary: [V3<L>; 2],
+    secondary: [V3<L>; 2],
+    alpha: [L; 2],
+}
+
+impl<L: Lanes> Sink<L> for Accumulate<L> {
+    #[inline(always)]
+    fn base(&mut self, face: usize, rgb: V3<L>, alpha: L) {
         self.primary[face] = rgb;
         self.alpha[face] = alpha;
     }
 
     #[inline(always)]
-    fn light(&mut self, face: usize, _index: usize, t: &LightLanes) {
-        let p = fma3(t.ambient_coefficient, t.ambient_product, self.primary[face]);
-        let p = fma3(t.diffuse_coefficient, t.diffuse_product, p);
+    fn light(&mut self, face: usize, _index: usize, t: &LightLanes<L>) {
+        let p = t
+            .ambient_product
+            .mul_add_to(t.ambient_coefficient, self.primary[face]);
+        let p = t.diffuse_product.mul_add_to(t.diffuse_coefficient, p);
         if self.separate_specular {
-            self.secondary[face] = fma3(
-                t.specular_coefficient,
-                t.specular_product,
-                self.secondary[face],
-            );
+            self.secondary[face] = t
+                .specular_product
+                .mul_add_to(t.specular_coefficient, self.secondary[face]);
             self.primary[face] = p;
         } else {
-            self.primary[face] = fma3(t.specular_coefficient, t.specular_product, p);
+            self.primary[face] = t.specular_product.mul_add_to(t.specular_coefficient, p);
         }
     }
 }
 
-impl Accumulate {
-    #[inline(always)]
-    fn finish(&self, face: usize, clamp: bool) -> FaceColorsX8 {
-        let p = self.primary[face];
-        let s = self.secondary[face];
-        let mut primary = ColorX8 {
-            r: p.x,
-            g: p.y,
-            b: p.z,
-            a: self.alpha[face],
-        };
-        let mut secondary = ColorX8 {
-            r: s.x,
-            g: s.y,
-            b: s.z,
-            a: f32x8::ZERO,
-        };
-        if clamp {
-            primary = primary.clamp01();
-            secondary = secondary.clamp01();
+/// One face's final colors in lanes: primary, secondary, color sum, each (rgb, alpha).
+struct FaceOut<L> {
+    primary: (V3<L>, L),
+    secondary: (V3<L>, L),
+    color: (V3<L>, L),
+}
+
+#[inline(always)]
+fn clamp01<L: Lanes>(c: (V3<L>, L)) -> (V3<L>, L) {
+    let f = |v: L| v.fast_max(L::splat(0.0)).fast_min(L::splat(1.0));
+    (
+        V3 {
+            x: f(c.0.x),
+            y: f(c.0.y),
+            z: f(c.0.z),
+        },
+        f(c.1),
+    )
+}
+
+impl<L: Lanes> Accumulate<L> {
+    fn new(separate_specular: bool) -> Self {
+        let zero = V3::splat(Vec3::ZERO);
+        Self {
+            separate_specular,
+            primary: [zero; 2],
+            secondary: [zero; 2],
+            alpha: [L::splat(0.0); 2],
         }
-        let mut color = if self.separate_specular {
-            ColorX8 {
-                r: primary.r + secondary.r,
-                g: primary.g + secondary.g,
-                b: primary.b + secondary.b,
-                a: primary.a,
-            }
+    }
+
+    #[inline(always)]
+    fn finish(&self, face: usize, clamp: bool) -> FaceOut<L> {
+        let mut primary = (self.primary[face], self.alpha[face]);
+        let mut secondary = (self.secondary[face], L::splat(0.0));
+        if clamp {
+            primary = clamp01(primary);
+            secondary = clamp01(secondary);
+        }
+        let color = if self.separate_specular {
+            let sum = (primary.0.add(secondary.0), primary.1);
+            if clamp { clamp01(sum) } else { sum }
         } else {
             primary
         };
-        if clamp && self.separate_specular {
-            color = color.clamp01();
-        }
-        FaceColorsX8 {
+        FaceOut {
             primary,
             secondary,
             color,
@@ -133,20 +246,70 @@ impl Accumulate {
     }
 }
 
+fn color_x8((rgb, a): (V3<f32x8>, f32x8)) -> ColorX8 {
+    ColorX8 {
+        r: rgb.x,
+        g: rgb.y,
+        b: rgb.z,
+        a,
+    }
+}
+
+impl FaceOut<f32x8> {
+    #[inline(always)]
+    fn to_x8(&self) -> FaceColorsX8 {
+        FaceColorsX8 {
+            primary: color_x8(self.primary),
+            secondary: color_x8(self.secondary),
+            color: color_x8(self.color),
+        }
+    }
+}
+
+impl FaceOut<X2> {
+    /// The two batches' colors.
+    #[inline(always)]
+    fn split(&self) -> [FaceColorsX8; 2] {
+        let half = |(rgb, a): (V3<X2>, X2), k: usize| {
+            let pick = |v: X2| if k == 0 { v.0 } else { v.1 };
+            ColorX8 {
+                r: pick(rgb.x),
+                g: pick(rgb.y),
+                b: pick(rgb.z),
+                a: pick(a),
+            }
+        };
+        let face = |k: usize| FaceColorsX8 {
+            primary: half(self.primary, k),
+            secondary: half(self.secondary, k),
+            color: half(self.color, k),
+        };
+        [face(0), face(1)]
+    }
+}
+
 /// The test path's sink: every term of every lane, in the reference's layout.
 struct Record {
     faces: [Vec<[LightTerms; 8]>; 2],
-    base: [(Vec3x8, f32x8); 2],
+    base: [(Vec3, f32); 2 * 8],
 }
 
-impl Sink for Record {
-    fn base(&mut self, face: usize, rgb: Vec3x8, alpha: f32x8) {
-        self.base[face] = (rgb, alpha);
+impl Sink<f32x8> for Record {
+    fn base(&mut self, face: usize, rgb: V3<f32x8>, alpha: f32x8) {
+        for i in 0..8 {
+            let lane = |v: f32x8| v.as_array()[i];
+            self.base[face * 8 + i] = (
+                Vec3::new(lane(rgb.x), lane(rgb.y), lane(rgb.z)),
+                lane(alpha),
+            );
+        }
     }
 
-    fn light(&mut self, face: usize, _index: usize, t: &LightLanes) {
+    fn light(&mut self, face: usize, _index: usize, t: &LightLanes<f32x8>) {
         let lane = |v: f32x8, i: usize| v.as_array()[i];
-        let rgb = |k: f32x8, c: &Vec3x8, i: usize| lane(k, i) * c.lane(i);
+        let rgb = |k: f32x8, c: &V3<f32x8>, i: usize| {
+            lane(k, i) * Vec3::new(lane(c.x, i), lane(c.y, i), lane(c.z, i))
+        };
         self.faces[face].push(core::array::from_fn(|i| LightTerms {
             attenuation: lane(t.attenuation, i),
             spot: lane(t.spot, i),
@@ -166,28 +329,26 @@ impl Sink for Record {
 /// `v / |v|` in every lane, or zero where |v|² is not a normal, finite f32 (the reference
 /// path's rule). Also returns |v|² and 1/|v| (0 where the vector was treated as zero).
 #[inline(always)]
-fn normalize_or_zero(v: Vec3x8) -> (Vec3x8, f32x8, f32x8) {
+fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     let len2 = v.dot(v);
-    let normal =
-        len2.simd_ge(f32x8::splat(f32::MIN_POSITIVE)) & len2.simd_le(f32x8::splat(f32::MAX));
+    let normal = len2.simd_ge(L::splat(f32::MIN_POSITIVE)) & len2.simd_le(L::splat(f32::MAX));
     let inv = math::rsqrt(len2) & normal;
     (v.scale(inv), len2, inv)
 }
 
 /// What a light's position makes of a point: VP, attenuation, spot factor and the halfway
 /// vector, plus the diagnostics the step-function tests need.
-struct Geometry {
-    vp: Vec3x8,
-    attenuation: f32x8,
-    spot: f32x8,
-    h_hat: Vec3x8,
-    spot_cone_margin: f32x8,
-    half_length: f32x8,
+struct Geometry<L> {
+    vp: V3<L>,
+    attenuation: L,
+    spot: L,
+    h_hat: V3<L>,
+    spot_cone_margin: L,
+    half_length: L,
 }
 
 #[inline(always)]
-fn geometry(light: &PreparedLight, v: Vec3x8, toward_eye: Option<Vec3x8>) -> Geometry {
-    let z = Vec3x8::splat(Vec3::Z);
+fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>) -> Geometry<L> {
     match &light.geometry {
         LightGeometry::Directional {
             vp,
@@ -196,21 +357,20 @@ fn geometry(light: &PreparedLight, v: Vec3x8, toward_eye: Option<Vec3x8>) -> Geo
             spot,
             spot_cone_margin,
         } => {
-            let vp_lanes = Vec3x8::splat(*vp);
+            let vp_lanes = V3::splat(*vp);
             let (h_hat, half_length) = match toward_eye {
                 Some(e) => {
-                    let h = vp_lanes + e;
-                    let (h_hat, len2, _) = normalize_or_zero(h);
+                    let (h_hat, len2, _) = normalize_or_zero(vp_lanes.add(e));
                     (h_hat, len2.sqrt())
                 }
-                None => (Vec3x8::splat(*h_infinite), f32x8::splat(*half_length)),
+                None => (V3::splat(*h_infinite), L::splat(*half_length)),
             };
             Geometry {
                 vp: vp_lanes,
-                attenuation: f32x8::ONE,
-                spot: f32x8::splat(*spot),
+                attenuation: L::splat(1.0),
+                spot: L::splat(*spot),
                 h_hat,
-                spot_cone_margin: f32x8::splat(*spot_cone_margin),
+                spot_cone_margin: L::splat(*spot_cone_margin),
                 half_length,
             }
         }
@@ -219,41 +379,44 @@ fn geometry(light: &PreparedLight, v: Vec3x8, toward_eye: Option<Vec3x8>) -> Geo
             attenuation,
             cone,
         } => {
-            let to_light = Vec3x8::splat(*position) - v;
+            let to_light = V3::splat(*position).sub(v);
             let (vp, len2, inv) = normalize_or_zero(to_light);
             let attenuation = match *attenuation {
-                Attenuation::Constant(a) => f32x8::splat(a),
+                Attenuation::Constant(a) => L::splat(a),
                 Attenuation::Distance { k0, k1, k2 } => {
-                    let max = f32x8::splat(f32::MAX);
+                    let max = L::splat(f32::MAX);
                     // d = |v|²/|v|; where |v|² overflowed (inv = 0) d saturates like d².
-                    let finite = len2.simd_le(max);
-                    let d = finite.select(len2 * inv, max);
+                    let d = len2.simd_le(max).select(len2 * inv, max);
                     let d2 = len2.fast_min(max);
                     let denominator =
-                        f32x8::splat(k2).mul_add(d2, f32x8::splat(k1).mul_add(d, f32x8::splat(k0)));
-                    math::recip(denominator.fast_clamp(f32x8::splat(f32::MIN_POSITIVE), max))
+                        L::splat(k2).mul_add(d2, L::splat(k1).mul_add(d, L::splat(k0)));
+                    math::recip(
+                        denominator
+                            .fast_max(L::splat(f32::MIN_POSITIVE))
+                            .fast_min(max),
+                    )
                 }
             };
             let (spot, spot_cone_margin) = match cone {
-                None => (f32x8::ONE, f32x8::splat(f32::INFINITY)),
+                None => (L::splat(1.0), L::splat(f32::INFINITY)),
                 Some(cone) => {
                     // The cone test compares u = (-(P - V)).ŝ with cos·|P - V| instead of
                     // t = u/|P - V| with cos: the correctly rounded sqrt keeps the exact cases
                     // exact (a point on the axis of a 0° cone, t = 0 at 90°), which the
                     // rsqrt estimate in t would miss by an ulp. A point at the light (VP = 0)
                     // takes the reference's t = 0.
-                    let u = -to_light.dot(Vec3x8::splat(cone.direction));
+                    let u = -to_light.dot(V3::splat(cone.direction));
                     let t = u * inv;
-                    let cos = f32x8::splat(cone.cos_cutoff);
+                    let cos = L::splat(cone.cos_cutoff);
                     let cos_d = cos * len2.sqrt();
-                    let at_light = inv.simd_eq(f32x8::ZERO);
-                    let inside = at_light.select(cos.simd_le(f32x8::ZERO), u.simd_ge(cos_d));
+                    let at_light = inv.simd_eq(L::splat(0.0));
+                    let inside = at_light.select(cos.simd_le(L::splat(0.0)), u.simd_ge(cos_d));
                     let margin = at_light.select(-cos, (u - cos_d) * inv);
-                    let power = cone.exponent.pow(t.fast_max(f32x8::ZERO));
+                    let power = cone.exponent.pow(t.fast_max(L::splat(0.0)));
                     (power & inside, margin)
                 }
             };
-            let h = vp + toward_eye.unwrap_or(z);
+            let h = vp.add(toward_eye.unwrap_or(V3::splat(Vec3::Z)));
             let (h_hat, hlen2, _) = normalize_or_zero(h);
             Geometry {
                 vp,
@@ -267,123 +430,102 @@ fn geometry(light: &PreparedLight, v: Vec3x8, toward_eye: Option<Vec3x8>) -> Geo
     }
 }
 
-/// The material products of `light` for `face`: precomputed constants, or built per lane
-/// from the point colors for the tracked property under color material.
+/// The material × light products of `light` for face `f` (ambient, diffuse, specular):
+/// precomputed constants, or built per lane from the point colors for a property that
+/// color material tracks. `COLOR_MATERIAL = false` compiles the tracking out entirely.
 #[inline(always)]
-fn products(face: &PreparedFace, light: &PreparedLight, color: &ColorX8) -> [Vec3x8; 3] {
-    let mut out = face_products(face, light);
-    if let Some(mode) = face.tracks {
-        let rgb = Vec3x8 {
-            x: color.r,
-            y: color.g,
-            z: color.b,
-        };
-        let times = |c: Vec3| Vec3x8 {
-            x: rgb.x * f32x8::splat(c.x),
-            y: rgb.y * f32x8::splat(c.y),
-            z: rgb.z * f32x8::splat(c.z),
-        };
-        match mode {
-            ColorMaterialMode::Emission => {}
-            ColorMaterialMode::Ambient => out[0] = times(light.color[0]),
-            ColorMaterialMode::Diffuse => out[1] = times(light.color[1]),
-            ColorMaterialMode::Specular => out[2] = times(light.color[2]),
-            ColorMaterialMode::AmbientAndDiffuse => {
-                out[0] = times(light.color[0]);
-                out[1] = times(light.color[1]);
+fn products<L: Lanes, const COLOR_MATERIAL: bool>(
+    face: &PreparedFace,
+    f: usize,
+    light: &PreparedLight,
+    rgb: V3<L>,
+) -> [V3<L>; 3] {
+    let constant = &light.products[f];
+    // Written out rather than with array::from_fn, which does not always optimise away.
+    let product = |k: usize| {
+        if COLOR_MATERIAL && face.tracked[k] {
+            let c = light.color[k];
+            V3 {
+                x: rgb.x * L::splat(c.x),
+                y: rgb.y * L::splat(c.y),
+                z: rgb.z * L::splat(c.z),
             }
+        } else {
+            V3::splat(constant[k])
         }
-    }
-    out
-}
-
-#[inline(always)]
-fn face_products(face: &PreparedFace, light: &PreparedLight) -> [Vec3x8; 3] {
-    let p = &light.products[face.index];
-    [
-        Vec3x8::splat(p[0]),
-        Vec3x8::splat(p[1]),
-        Vec3x8::splat(p[2]),
-    ]
+    };
+    [product(0), product(1), product(2)]
 }
 
 /// The face's emission + scene ambient and alpha, with color material applied.
 #[inline(always)]
-fn base(face: &PreparedFace, color: &ColorX8) -> (Vec3x8, f32x8) {
-    let rgb = Vec3x8 {
-        x: color.r,
-        y: color.g,
-        z: color.b,
+fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
+    let material_alpha = L::splat(face.material.diffuse.w);
+    // emission + rgb * scene ambient, with the reference's rounding (product, then sum).
+    let emission_plus = |rgb: V3<L>| {
+        V3::splat(face.emission).add(V3 {
+            x: rgb.x * L::splat(face.scene_ambient.x),
+            y: rgb.y * L::splat(face.scene_ambient.y),
+            z: rgb.z * L::splat(face.scene_ambient.z),
+        })
     };
-    let m = &face.material;
-    let constant = Vec3x8::splat(face.base);
     match face.tracks {
-        None | Some(ColorMaterialMode::Specular) => (constant, f32x8::splat(m.diffuse.w)),
+        None | Some(ColorMaterialMode::Specular) => (V3::splat(face.base), material_alpha),
         Some(ColorMaterialMode::Emission) => {
-            let ambient = Vec3x8::splat(face.ambient_times_scene);
-            (rgb + ambient, f32x8::splat(m.diffuse.w))
+            (rgb.add(V3::splat(face.ambient_times_scene)), material_alpha)
         }
-        Some(ColorMaterialMode::Ambient) => (
-            emission_plus_ambient(rgb, face.scene_ambient, face.emission),
-            f32x8::splat(m.diffuse.w),
-        ),
-        Some(ColorMaterialMode::Diffuse) => (constant, color.a),
-        Some(ColorMaterialMode::AmbientAndDiffuse) => (
-            emission_plus_ambient(rgb, face.scene_ambient, face.emission),
-            color.a,
-        ),
-    }
-}
-
-/// `emission + rgb * scene_ambient`, lane-wise, with the reference's rounding order
-/// (product first, then the sum).
-#[inline(always)]
-fn emission_plus_ambient(rgb: Vec3x8, scene_ambient: Vec3, emission: Vec3) -> Vec3x8 {
-    Vec3x8 {
-        x: f32x8::splat(emission.x) + rgb.x * f32x8::splat(scene_ambient.x),
-        y: f32x8::splat(emission.y) + rgb.y * f32x8::splat(scene_ambient.y),
-        z: f32x8::splat(emission.z) + rgb.z * f32x8::splat(scene_ambient.z),
+        Some(ColorMaterialMode::Ambient) => (emission_plus(rgb), material_alpha),
+        Some(ColorMaterialMode::Diffuse) => (V3::splat(face.base), alpha),
+        Some(ColorMaterialMode::AmbientAndDiffuse) => (emission_plus(rgb), alpha),
     }
 }
 
 impl Shader {
-    /// The kernel: lights one batch, handing every term to `sink`. `FACES` (1, or 2 with
-    /// two-sided lighting) is a constant so the face loops unroll and the sink's per-face
-    /// accumulators stay in registers.
+    /// The kernel: lights one group of points, handing every term to `sink`. `FACES` (1, or
+    /// 2 with two-sided lighting) is a constant so the face loops unroll and the sink's
+    /// per-face accumulators stay in registers; `COLOR_MATERIAL` compiles the per-point
+    /// material products out of the common case.
     #[inline(always)]
-    pub(crate) fn run<S: Sink, const FACES: usize>(&self, batch: &PointBatch, sink: &mut S) {
-        let v = batch.position;
+    pub(crate) fn run<L: Lanes, S: Sink<L>, const FACES: usize, const COLOR_MATERIAL: bool>(
+        &self,
+        p: &Points<L>,
+        sink: &mut S,
+    ) {
+        let v = p.position;
         let n = if self.normalize {
-            normalize_or_zero(batch.normal).0
+            normalize_or_zero(p.normal).0
         } else {
-            batch.normal
+            p.normal
         };
-        let faces = &self.faces[..FACES];
-        for face in faces {
-            let (rgb, alpha) = base(face, &batch.color);
-            sink.base(face.index, rgb, alpha);
+        for f in 0..FACES {
+            let (rgb, alpha) = base(&self.faces[f], p.rgb, p.alpha);
+            sink.base(f, rgb, alpha);
         }
-        let toward_eye = self.local_viewer.then(|| normalize_or_zero(-v).0);
+        let toward_eye = self
+            .local_viewer
+            .then(|| normalize_or_zero(V3::splat(Vec3::ZERO).sub(v)).0);
         for (index, light) in self.lights.iter().enumerate() {
             let g = geometry(light, v, toward_eye);
             let n_dot_vp_front = n.dot(g.vp);
             let n_dot_h_front = n.dot(g.h_hat);
             let scale = g.attenuation * g.spot;
-            for face in faces {
+            for f in 0..FACES {
+                let face = &self.faces[f];
                 // The back face lights -n: both dot products change sign.
-                let (n_dot_vp_signed, n_dot_h_signed) = if face.index == 0 {
+                let (n_dot_vp_signed, n_dot_h_signed) = if f == 0 {
                     (n_dot_vp_front, n_dot_h_front)
                 } else {
                     (-n_dot_vp_front, -n_dot_h_front)
                 };
-                let gate = n_dot_vp_signed.simd_gt(f32x8::ZERO);
-                let n_dot_vp = n_dot_vp_signed.fast_max(f32x8::ZERO);
-                let n_dot_h = n_dot_h_signed.fast_max(f32x8::ZERO);
+                let zero = L::splat(0.0);
+                let gate = n_dot_vp_signed.simd_gt(zero);
+                let n_dot_vp = n_dot_vp_signed.fast_max(zero);
+                let n_dot_h = n_dot_h_signed.fast_max(zero);
                 let power = face.shininess.pow(n_dot_h);
                 let [ambient_product, diffuse_product, specular_product] =
-                    products(face, light, &batch.color);
+                    products::<L, COLOR_MATERIAL>(face, f, light, p.rgb);
                 sink.light(
-                    face.index,
+                    f,
                     index,
                     &LightLanes {
                         attenuation: g.attenuation,
@@ -406,33 +548,62 @@ impl Shader {
         }
     }
 
+    /// The accumulated colors of one group of points, all faces.
+    #[inline(always)]
+    fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
+        &self,
+        p: &Points<L>,
+    ) -> [FaceOut<L>; 2] {
+        let mut acc = Accumulate::new(self.separate_specular);
+        self.run::<L, _, FACES, COLOR_MATERIAL>(p, &mut acc);
+        [
+            acc.finish(0, self.clamp_vertex_color),
+            acc.finish(FACES - 1, self.clamp_vertex_color),
+        ]
+    }
+
     /// Lights 8 points at once.
     #[inline]
     pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
-        if self.faces.len() == 2 {
-            self.shade_faces::<2>(batch)
-        } else {
-            self.shade_faces::<1>(batch)
-        }
-    }
-
-    #[inline(always)]
-    fn shade_faces<const FACES: usize>(&self, batch: &PointBatch) -> BatchColors {
-        let mut acc = Accumulate {
-            separate_specular: self.separate_specular,
-            primary: [Vec3x8::default(); 2],
-            secondary: [Vec3x8::default(); 2],
-            alpha: [f32x8::ZERO; 2],
+        let p = Points::from_batch(batch);
+        let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
+            (2, true) => self.accumulate::<_, 2, true>(&p),
+            (2, false) => self.accumulate::<_, 2, false>(&p),
+            (_, true) => self.accumulate::<_, 1, true>(&p),
+            (_, false) => self.accumulate::<_, 1, false>(&p),
         };
-        self.run::<_, FACES>(batch, &mut acc);
         BatchColors {
-            front: acc.finish(0, self.clamp_vertex_color),
-            back: if FACES == 2 {
-                acc.finish(1, self.clamp_vertex_color)
+            front: front.to_x8(),
+            back: if self.faces.len() == 2 {
+                back.to_x8()
             } else {
                 FaceColorsX8::default()
             },
         }
+    }
+
+    /// Lights two batches in one pass of the kernel, interleaving their dependency chains
+    /// (see `kernel::simd`); each result is bit-for-bit what [`Shader::shade_batch`] gives.
+    #[inline]
+    pub(crate) fn shade_batch_pair(&self, a: &PointBatch, b: &PointBatch) -> [BatchColors; 2] {
+        let p = Points::from_pair(a, b);
+        let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
+            (2, true) => self.accumulate::<_, 2, true>(&p),
+            (2, false) => self.accumulate::<_, 2, false>(&p),
+            (_, true) => self.accumulate::<_, 1, true>(&p),
+            (_, false) => self.accumulate::<_, 1, false>(&p),
+        };
+        let (front, back) = (front.split(), back.split());
+        let two_sided = self.faces.len() == 2;
+        let batch = |k: usize| BatchColors {
+            front: front[k],
+            back: if two_sided {
+                back[k]
+            } else {
+                FaceColorsX8::default()
+            },
+        };
+        [batch(0), batch(1)]
     }
 
     /// The per-term breakdown of [`Shader::shade_batch`], lane by lane, computed by the same
@@ -440,16 +611,16 @@ impl Shader {
     pub fn terms_batch(&self, batch: &PointBatch) -> [Terms; 8] {
         let mut rec = Record {
             faces: [Vec::new(), Vec::new()],
-            base: [(Vec3x8::default(), f32x8::ZERO); 2],
+            base: [(Vec3::ZERO, 0.0); 16],
         };
-        if self.faces.len() == 2 {
-            self.run::<_, 2>(batch, &mut rec);
-        } else {
-            self.run::<_, 1>(batch, &mut rec);
+        let p = Points::from_batch(batch);
+        match self.faces.len() {
+            2 => self.run::<_, _, 2, true>(&p, &mut rec),
+            _ => self.run::<_, _, 1, true>(&p, &mut rec),
         }
         let face = |f: usize, i: usize| FaceTerms {
-            base: rec.base[f].0.lane(i),
-            alpha: rec.base[f].1.as_array()[i],
+            base: rec.base[f * 8 + i].0,
+            alpha: rec.base[f * 8 + i].1,
             lights: rec.faces[f].iter().map(|l| l[i]).collect(),
         };
         core::array::from_fn(|i| Terms {

@@ -1,0 +1,191 @@
+//! The seam between the kernel and its SIMD types: the [`Lanes`] trait, implemented by
+//! `wide::f32x8` (one batch of 8 points) and by [`X2`] (two batches side by side).
+//!
+//! The kernel is latency-bound: one light's term is a dependency chain of about 120 cycles
+//! (normalize, cone, halfway vector, power), longer than the reorder window can hide with the
+//! ~230 instructions a light costs. Running the same code on two independent batches at
+//! once gives the core two chains to overlap. `X2` applies every operation to both halves
+//! with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color whether
+//! it was shaded in a pair or alone.
+
+use core::ops::{Add, BitAnd, Mul, Neg, Sub};
+use wide::{f32x8, u32x8};
+
+/// The operations the kernel needs from a vector of f32 lanes. Comparisons return masks
+/// (all bits set where true) in the same type.
+pub(crate) trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Neg<Output = Self>
+    + BitAnd<Output = Self>
+{
+    fn splat(x: f32) -> Self;
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    fn mul_neg_add(self, a: Self, b: Self) -> Self;
+    fn fast_max(self, o: Self) -> Self;
+    fn fast_min(self, o: Self) -> Self;
+    fn simd_ge(self, o: Self) -> Self;
+    fn simd_gt(self, o: Self) -> Self;
+    fn simd_le(self, o: Self) -> Self;
+    fn simd_lt(self, o: Self) -> Self;
+    fn simd_eq(self, o: Self) -> Self;
+    /// `self` is a mask: `t` where set, `f` elsewhere.
+    fn select(self, t: Self, f: Self) -> Self;
+    fn sqrt(self) -> Self;
+    /// The hardware reciprocal estimate (about 12 bits).
+    fn recip_estimate(self) -> Self;
+    /// The hardware reciprocal square root estimate (about 12 bits).
+    fn rsqrt_estimate(self) -> Self;
+    /// For normal positive x: (biased exponent as a float, mantissa in [1, 2)).
+    fn exponent_mantissa(self) -> (Self, Self);
+    /// For `shifted` = n + 1.5·2²³ (n an integer in [-127, 128]): 2^n, with -127 giving 0
+    /// and 128 infinity.
+    fn two_to_the(shifted: Self) -> Self;
+}
+
+/// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
+const TWO_POW_23_BITS: u32 = 0x4B00_0000;
+
+impl Lanes for f32x8 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        f32x8::splat(x)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32x8::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn mul_neg_add(self, a: Self, b: Self) -> Self {
+        f32x8::mul_neg_add(self, a, b)
+    }
+    #[inline(always)]
+    fn fast_max(self, o: Self) -> Self {
+        f32x8::fast_max(self, o)
+    }
+    #[inline(always)]
+    fn fast_min(self, o: Self) -> Self {
+        f32x8::fast_min(self, o)
+    }
+    #[inline(always)]
+    fn simd_ge(self, o: Self) -> Self {
+        f32x8::simd_ge(self, o)
+    }
+    #[inline(always)]
+    fn simd_gt(self, o: Self) -> Self {
+        f32x8::simd_gt(self, o)
+    }
+    #[inline(always)]
+    fn simd_le(self, o: Self) -> Self {
+        f32x8::simd_le(self, o)
+    }
+    #[inline(always)]
+    fn simd_lt(self, o: Self) -> Self {
+        f32x8::simd_lt(self, o)
+    }
+    #[inline(always)]
+    fn simd_eq(self, o: Self) -> Self {
+        f32x8::simd_eq(self, o)
+    }
+    #[inline(always)]
+    fn select(self, t: Self, f: Self) -> Self {
+        f32x8::select(self, t, f)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32x8::sqrt(self)
+    }
+    #[inline(always)]
+    fn recip_estimate(self) -> Self {
+        f32x8::recip(self)
+    }
+    #[inline(always)]
+    fn rsqrt_estimate(self) -> Self {
+        f32x8::recip_sqrt(self)
+    }
+    #[inline(always)]
+    fn exponent_mantissa(self) -> (Self, Self) {
+        let bits = self.to_bits();
+        // The biased exponent as a float without an int->float conversion (which `wide`
+        // vectorises only with AVX2): (2²³ | e) - 2²³ = e.
+        let exponent = f32x8::from_bits((bits >> 23) | u32x8::splat(TWO_POW_23_BITS))
+            - f32x8::splat(8_388_608.0);
+        let mantissa =
+            f32x8::from_bits((bits & u32x8::splat(0x007F_FFFF)) | u32x8::splat(0x3F80_0000));
+        (exponent, mantissa)
+    }
+    #[inline(always)]
+    fn two_to_the(shifted: Self) -> Self {
+        // The low mantissa bits of n + 1.5·2²³ hold n (two's complement), so (bits + 127)
+        // << 23 is the float 2^n; the bits of 1.5·2²³ above bit 8 shift out.
+        f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23)
+    }
+}
+
+/// Two `f32x8` batches processed side by side (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct X2(pub f32x8, pub f32x8);
+
+macro_rules! x2_binary_ops {
+    ($($tr:ident $m:ident),*) => {$(
+        impl $tr for X2 {
+            type Output = X2;
+            #[inline(always)]
+            fn $m(self, o: X2) -> X2 {
+                X2(self.0.$m(o.0), self.1.$m(o.1))
+            }
+        }
+    )*};
+}
+x2_binary_ops!(Add add, Sub sub, Mul mul, BitAnd bitand);
+
+impl Neg for X2 {
+    type Output = X2;
+    #[inline(always)]
+    fn neg(self) -> X2 {
+        X2(-self.0, -self.1)
+    }
+}
+
+macro_rules! x2_methods {
+    ($($m:ident($($a:ident),*)),* $(,)?) => {$(
+        #[inline(always)]
+        fn $m(self $(, $a: Self)*) -> Self {
+            X2(Lanes::$m(self.0 $(, $a.0)*), Lanes::$m(self.1 $(, $a.1)*))
+        }
+    )*};
+}
+
+impl Lanes for X2 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        X2(f32x8::splat(x), f32x8::splat(x))
+    }
+    x2_methods!(
+        mul_add(a, b),
+        mul_neg_add(a, b),
+        fast_max(o),
+        fast_min(o),
+        simd_ge(o),
+        simd_gt(o),
+        simd_le(o),
+        simd_lt(o),
+        simd_eq(o),
+        select(t, f),
+        sqrt(),
+        recip_estimate(),
+        rsqrt_estimate(),
+    );
+    #[inline(always)]
+    fn exponent_mantissa(self) -> (Self, Self) {
+        let (e0, m0) = self.0.exponent_mantissa();
+        let (e1, m1) = self.1.exponent_mantissa();
+        (X2(e0, e1), X2(m0, m1))
+    }
+    #[inline(always)]
+    fn two_to_the(shifted: Self) -> Self {
+        X2(f32x8::two_to_the(shifted.0), f32x8::two_to_the(shifted.1))
+    }
+}
