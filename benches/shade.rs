@@ -1,1 +1,163 @@
-fn main() {}
+//! Lighting throughput on the benchmark scenarios, per path, and the machine's copy
+//! bandwidth for comparison.
+//!
+//! Ids: `shade/{scenario}/{n}/{path}` with the five scenarios of `benches/scenarios.json`,
+//! n = 4096 and 1048576 (the first n points of its vertex generator), and paths
+//!
+//! - `reference`: `reference::shade` per point, interleaved input, colors into a `Vec<Vec4>`;
+//! - `soa`: `SoaPoints` in, `SoaColorsMut` out;
+//! - `aos`: `[Vertex]` (interleaved, 24 bytes) in, `[Vec4]` out;
+//! - `rgba8`: `SoaPoints` in, `[[u8; 4]]` out;
+//! - `par` (feature `rayon`): `Shader::shade_par`, `SoaPoints` in, `SoaColorsMut` out, on
+//!   rayon's global pool (one thread per core);
+//!
+//! throughput in points. `memory/copy/{bytes}` copies a buffer as large as the input plus
+//! output of a shading pass of 4096 and of 1048576 points (40 bytes per point), throughput
+//! in bytes copied (each byte is read once and written once).
+//!
+//! `cargo bench --all-features --bench shade -- --test` runs every benchmark once;
+//! `GL_LIGHTING_BENCH_QUICK=1` shortens warm-up and measurement for a fast real run. See
+//! `docs/performance.md`.
+
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput};
+use criterion::{criterion_group, criterion_main};
+use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
+use gl_lighting::{Shader, SoaColorsMut, Vertex, instruction_set, reference};
+use glam::{Vec3, Vec4};
+use std::hint::black_box;
+use std::time::Duration;
+
+const SCENARIOS_JSON: &str = include_str!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/benches/scenarios.json"
+));
+
+/// Points per pass: one that stays in the L2 cache (4096 * 40 bytes = 160 KiB) and the
+/// scenario file's default.
+const SIZES: [usize; 2] = [4096, 1 << 20];
+
+/// Input plus output bytes per point of the f32 paths: 24 in, 16 out.
+const BYTES_PER_POINT: usize = 24 + 16;
+
+fn quick() -> bool {
+    std::env::var_os("GL_LIGHTING_BENCH_QUICK").is_some_and(|v| v == "1")
+}
+
+/// Timing settings: criterion's defaults (3 s warm-up, 5 s, 100 samples) for small
+/// passes; for passes of a million points, 10 flat samples, since one iteration already
+/// takes milliseconds (the reference path: most of a second).
+fn configure(group: &mut BenchmarkGroup<'_, WallTime>, n: usize) {
+    if n > 100_000 {
+        group.sample_size(10).sampling_mode(SamplingMode::Flat);
+    }
+    if quick() {
+        group
+            .sample_size(10)
+            .warm_up_time(Duration::from_millis(300))
+            .measurement_time(Duration::from_secs(1));
+    }
+}
+
+/// The input of one size, in both layouts.
+struct Input {
+    vertices: Vec<Vertex>,
+    soa: SoaVertices,
+}
+
+/// Output buffers of one size, reused by every benchmark of that size.
+struct Colors {
+    soa: [Vec<f32>; 4],
+    vec4: Vec<Vec4>,
+    rgba8: Vec<[u8; 4]>,
+}
+
+impl Colors {
+    fn new(n: usize) -> Self {
+        Self {
+            soa: core::array::from_fn(|_| vec![0.0; n]),
+            vec4: vec![Vec4::ZERO; n],
+            rgba8: vec![[0; 4]; n],
+        }
+    }
+
+    fn soa_mut(&mut self) -> SoaColorsMut<'_> {
+        let [r, g, b, a] = &mut self.soa;
+        SoaColorsMut { r, g, b, a }
+    }
+}
+
+fn reference_pass(state: &gl_lighting::LightingState, vertices: &[Vertex], out: &mut [Vec4]) {
+    for (v, out) in vertices.iter().zip(out) {
+        *out = reference::shade(state, Vec3::from(v.position), Vec3::from(v.normal))
+            .front
+            .color;
+    }
+}
+
+fn shade(c: &mut Criterion) {
+    eprintln!("gl-lighting kernel instruction set: {}", instruction_set());
+    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let shaders: Vec<Shader> = file
+        .scenarios
+        .iter()
+        .map(|s| s.shader().expect("the bench states are valid"))
+        .collect();
+    // Generated once: every size is a prefix of the same sequence.
+    let all = file.generator.vertices(SIZES[SIZES.len() - 1]);
+    for n in SIZES {
+        let input = Input {
+            vertices: all[..n].to_vec(),
+            soa: SoaVertices::from_vertices(&all[..n]),
+        };
+        let mut out = Colors::new(n);
+        for (scenario, shader) in file.scenarios.iter().zip(&shaders) {
+            let mut group = c.benchmark_group(format!("shade/{}/{n}", scenario.name));
+            group.throughput(Throughput::Elements(n as u64));
+            configure(&mut group, n);
+            group.bench_function("reference", |b| {
+                b.iter(|| {
+                    reference_pass(&scenario.state, black_box(&input.vertices), &mut out.vec4)
+                })
+            });
+            group.bench_function("soa", |b| {
+                b.iter(|| shader.shade(black_box(&input.soa.points()), &mut out.soa_mut()))
+            });
+            group.bench_function("aos", |b| {
+                b.iter(|| shader.shade(black_box(&input.vertices[..]), &mut out.vec4[..]))
+            });
+            group.bench_function("rgba8", |b| {
+                b.iter(|| shader.shade(black_box(&input.soa.points()), &mut out.rgba8[..]))
+            });
+            #[cfg(feature = "rayon")]
+            group.bench_function("par", |b| {
+                b.iter(|| shader.shade_par(black_box(&input.soa.points()), out.soa_mut()))
+            });
+            group.finish();
+        }
+        black_box(&out.soa);
+        black_box(&out.vec4);
+        black_box(&out.rgba8);
+    }
+}
+
+fn memory(c: &mut Criterion) {
+    let mut group = c.benchmark_group("memory");
+    for n in SIZES {
+        let bytes = n * BYTES_PER_POINT;
+        // Written, not calloc'ed: untouched zero pages would all map to one physical page
+        // and the reads would hit the cache.
+        let src: Vec<u8> = (0..bytes).map(|i| i as u8).collect();
+        let mut dst = vec![0xa5u8; bytes];
+        group.throughput(Throughput::Bytes(bytes as u64));
+        configure(&mut group, n);
+        group.bench_with_input(BenchmarkId::new("copy", bytes), &src, |b, src| {
+            b.iter(|| dst.copy_from_slice(black_box(src)))
+        });
+        black_box(&dst);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, shade, memory);
+criterion_main!(benches);

@@ -1,7 +1,7 @@
 //! # gl-lighting
 //!
 //! The OpenGL fixed-function lighting equation (`glLight`, `glMaterial`, `glLightModel`,
-//! `glColorMaterial`), evaluated exactly and fast: a scalar [`reference`] path that is the
+//! `glColorMaterial`), evaluated exactly and fast: a scalar [`reference`](mod@reference) path that is the
 //! crate's definition of correct, and a structure-of-arrays SIMD kernel that lights 8 points
 //! per batch in `wide::f32x8` lanes, with slice drivers for any length and layout.
 //!
@@ -13,12 +13,12 @@
 //! ```
 //!
 //! The decided edge cases (0^0 = 1, the strict f_i gate, the inclusive spot boundary, zero
-//! vectors) are listed in the [`reference`] module docs.
+//! vectors) are listed in the [`reference`](mod@reference) module docs.
 //!
 //! ## Layout
 //!
 //! - [`state`]: the GL state types with OpenGL's defaults, and validation.
-//! - [`reference`]: the scalar reference path with its per-term breakdown.
+//! - [`reference`](mod@reference): the scalar reference path with its per-term breakdown.
 //! - [`Shader`]: the prepared state (everything that depends only on state, computed once)
 //!   and the 8-lane kernel ([`Shader::shade_batch`], [`Shader::terms_batch`]).
 //! - [`drivers`]: slice drivers for SoA, AoS and interleaved input, `f32`, `Vec4` and RGBA8
@@ -90,3 +90,8 @@ pub use state::{
     Material, StateError, StateErrorKind,
 };
 pub use wide::f32x8;
+
+// The README's Rust examples are compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
