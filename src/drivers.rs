@@ -14,7 +14,7 @@ use crate::kernel::lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x
 use crate::shader::Shader;
 use core::fmt;
 use glam::{Vec3, Vec4};
-use wide::f32x8;
+use wide::{f32x8, i32x8};
 
 /// Points per batch: the kernel's lane count.
 pub const LANES: usize = 8;
@@ -91,21 +91,24 @@ pub trait PointSource {
     fn load(&self, start: usize, count: usize) -> PointBatch;
 }
 
-/// Gathers 8 lanes with `get`, padding from `count` on.
+/// Copies `s[start .. start + count]` into 8 lanes, padding with `pad` from `count` on. A
+/// full batch is one bounds check and a plain copy, which the compiler turns into vector
+/// loads and shuffles.
 #[inline(always)]
-fn gather<T: Copy>(count: usize, pad: T, get: impl Fn(usize) -> T) -> [T; LANES] {
-    core::array::from_fn(|i| if i < count { get(i) } else { pad })
+fn gather<T: Copy>(s: &[T], start: usize, count: usize, pad: T) -> [T; LANES] {
+    if count == LANES {
+        s[start..start + LANES]
+            .try_into()
+            .expect("a full batch is 8 lanes")
+    } else {
+        core::array::from_fn(|i| if i < count { s[start + i] } else { pad })
+    }
 }
 
 /// Loads 8 floats from `s[start..]`, padding with `pad` past `count`.
 #[inline(always)]
 fn load_f32(s: &[f32], start: usize, count: usize, pad: f32) -> f32x8 {
-    if count == LANES {
-        let chunk: [f32; LANES] = s[start..start + LANES].try_into().expect("8 lanes");
-        f32x8::new(chunk)
-    } else {
-        f32x8::new(gather(count, pad, |i| s[start + i]))
-    }
+    f32x8::new(gather(s, start, count, pad))
 }
 
 /// Structure-of-arrays points: one slice per coordinate, optional per-point colors.
@@ -192,11 +195,11 @@ impl PointSource for AosPoints<'_> {
     #[inline(always)]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         let mut batch = PointBatch::new(
-            Vec3x8::from_vecs(gather(count, PAD_POSITION, |i| self.position[start + i])),
-            Vec3x8::from_vecs(gather(count, PAD_NORMAL, |i| self.normal[start + i])),
+            Vec3x8::from_vecs(gather(self.position, start, count, PAD_POSITION)),
+            Vec3x8::from_vecs(gather(self.normal, start, count, PAD_NORMAL)),
         );
         if let Some(c) = self.color {
-            batch.color = ColorX8::from_vecs(gather(count, Vec4::ONE, |i| c[start + i]));
+            batch.color = ColorX8::from_vecs(gather(c, start, count, Vec4::ONE));
         }
         batch
     }
@@ -213,7 +216,7 @@ impl PointSource for [Vertex] {
             position: PAD_POSITION.to_array(),
             normal: PAD_NORMAL.to_array(),
         };
-        let v = gather(count, pad, |i| self[start + i]);
+        let v = gather(self, start, count, pad);
         let lane = |f: fn(&Vertex) -> f32| f32x8::new(v.map(|v| f(&v)));
         PointBatch::new(
             Vec3x8 {
@@ -340,12 +343,11 @@ impl ColorTarget for [Vec4] {
 /// Converts one channel to 8 bits as a GL driver writes an 8-bit framebuffer: clamp to
 /// [0, 1], then round to nearest (`floor(c * 255 + 0.5)`).
 #[inline(always)]
-fn to_unorm8(v: f32x8) -> [i32; LANES] {
-    let scaled = v
-        .fast_max(f32x8::ZERO)
+fn to_unorm8(v: f32x8) -> i32x8 {
+    v.fast_max(f32x8::ZERO)
         .fast_min(f32x8::ONE)
-        .mul_add(f32x8::splat(255.0), f32x8::splat(0.5));
-    scaled.fast_trunc_int().to_array()
+        .mul_add(f32x8::splat(255.0), f32x8::splat(0.5))
+        .fast_trunc_int()
 }
 
 /// The RGBA8 value of one color, by the same rule as the RGBA8 driver output.
@@ -361,15 +363,15 @@ impl ColorTarget for [[u8; 4]] {
 
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        let (r, g, b, a) = (
-            to_unorm8(c.r),
-            to_unorm8(c.g),
-            to_unorm8(c.b),
-            to_unorm8(c.a),
-        );
-        for (i, out) in self[start..start + count].iter_mut().enumerate() {
-            // In range by the clamp above, so the casts are exact.
-            *out = [r[i] as u8, g[i] as u8, b[i] as u8, a[i] as u8];
+        // Pack in lanes: each channel is in [0, 255] by the clamp, so the shifts and ors
+        // build the little-endian RGBA word of every point at once.
+        let packed: i32x8 = to_unorm8(c.r)
+            | (to_unorm8(c.g) << 8)
+            | (to_unorm8(c.b) << 16)
+            | (to_unorm8(c.a) << 24);
+        let words = packed.to_array();
+        for (out, word) in self[start..start + count].iter_mut().zip(words) {
+            *out = (word as u32).to_le_bytes();
         }
     }
 }
