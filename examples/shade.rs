@@ -69,14 +69,6 @@ fn shade_simd(scene: &Scene) -> Result<ShadeOutput, String> {
     for s in &mut streams {
         s.resize(n, Vec4::ZERO);
     }
-    const WHICH: [ColorOutput; 6] = [
-        ColorOutput::Color,
-        ColorOutput::Primary,
-        ColorOutput::Secondary,
-        ColorOutput::BackColor,
-        ColorOutput::BackPrimary,
-        ColorOutput::BackSecondary,
-    ];
     let points = AosPoints {
         position: &position,
         normal: &normal,
@@ -84,7 +76,7 @@ fn shade_simd(scene: &Scene) -> Result<ShadeOutput, String> {
     };
     {
         let mut outputs = Outputs::new();
-        for (which, stream) in WHICH.into_iter().zip(&mut streams) {
+        for (which, stream) in ColorOutput::ALL.into_iter().zip(&mut streams) {
             outputs = outputs.with(which, stream.as_mut_slice());
         }
         shader

@@ -252,6 +252,29 @@ pub enum ColorOutput {
 }
 
 impl ColorOutput {
+    /// Every output, in the order of the scene output format.
+    pub const ALL: [ColorOutput; 6] = [
+        ColorOutput::Color,
+        ColorOutput::Primary,
+        ColorOutput::Secondary,
+        ColorOutput::BackColor,
+        ColorOutput::BackPrimary,
+        ColorOutput::BackSecondary,
+    ];
+
+    /// The output's name in the scene output format (`colors`, `primary`, `secondary`,
+    /// `back_colors`, `back_primary`, `back_secondary`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ColorOutput::Color => "colors",
+            ColorOutput::Primary => "primary",
+            ColorOutput::Secondary => "secondary",
+            ColorOutput::BackColor => "back_colors",
+            ColorOutput::BackPrimary => "back_primary",
+            ColorOutput::BackSecondary => "back_secondary",
+        }
+    }
+
     /// Picks this output's colors from a batch result.
     #[inline(always)]
     pub fn select(self, c: &BatchColors) -> &ColorX8 {
@@ -275,6 +298,10 @@ pub trait ColorTarget {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// Checks that it holds exactly `n` colors; `what` names it in the error.
+    fn check_len(&self, what: &'static str, n: usize) -> Result<(), ShadeError> {
+        check(what, n, self.len())
+    }
     /// Stores lanes `0 .. count` of `c` at `start ..`; the drivers guarantee bounds.
     fn store(&mut self, start: usize, count: usize, c: &ColorX8);
 }
@@ -282,6 +309,10 @@ pub trait ColorTarget {
 impl<T: ColorTarget + ?Sized> ColorTarget for &mut T {
     fn len(&self) -> usize {
         (**self).len()
+    }
+
+    fn check_len(&self, what: &'static str, n: usize) -> Result<(), ShadeError> {
+        (**self).check_len(what, n)
     }
 
     #[inline(always)]
@@ -309,13 +340,21 @@ fn store_f32(s: &mut [f32], start: usize, count: usize, v: f32x8) {
 }
 
 impl ColorTarget for SoaColorsMut<'_> {
-    /// The shortest channel's length, so that a mismatched channel is caught.
+    /// The shortest channel's length.
     fn len(&self) -> usize {
         self.r
             .len()
             .min(self.g.len())
             .min(self.b.len())
             .min(self.a.len())
+    }
+
+    /// Checks every channel, so that one too long is caught as well as one too short.
+    fn check_len(&self, _what: &'static str, n: usize) -> Result<(), ShadeError> {
+        check("output.r", n, self.r.len())?;
+        check("output.g", n, self.g.len())?;
+        check("output.b", n, self.b.len())?;
+        check("output.a", n, self.a.len())
     }
 
     #[inline(always)]
@@ -421,7 +460,7 @@ pub trait Output {
 
 impl<T: ColorTarget + ?Sized> Output for T {
     fn check_len(&self, n: usize) -> Result<(), ShadeError> {
-        check("output", n, ColorTarget::len(self))
+        ColorTarget::check_len(self, "output", n)
     }
 
     #[inline(always)]
@@ -432,8 +471,8 @@ impl<T: ColorTarget + ?Sized> Output for T {
 
 impl Output for Outputs<'_> {
     fn check_len(&self, n: usize) -> Result<(), ShadeError> {
-        for (_, t) in &self.targets {
-            check("output", n, t.len())?;
+        for (which, t) in &self.targets {
+            t.check_len(which.name(), n)?;
         }
         Ok(())
     }

@@ -299,8 +299,9 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
 }
 
 /// cos(cutoff) for a cutoff in degrees, with cos(90°) exactly 0 so that a 90° cone is
-/// exactly a half-space.
-fn cos_cutoff(degrees: f32) -> f32 {
+/// exactly a half-space. The prepared state uses it too, so state-only constants are
+/// bit-identical to the reference's.
+pub(crate) fn cos_cutoff(degrees: f32) -> f32 {
     if degrees == 90.0 {
         0.0
     } else {
@@ -308,8 +309,10 @@ fn cos_cutoff(degrees: f32) -> f32 {
     }
 }
 
-/// `v / |v|`, or the zero vector when |v|² is not a normal, finite f32.
-fn normalize_or_zero(v: Vec3) -> Vec3 {
+/// `v / |v|`, or the zero vector when |v|² is not a normal, finite f32. Shared with the
+/// prepared state and the scalar front end, which must normalize state-only vectors exactly
+/// as the reference does.
+pub(crate) fn normalize_or_zero(v: Vec3) -> Vec3 {
     let len2 = v.length_squared();
     if (f32::MIN_POSITIVE..=f32::MAX).contains(&len2) {
         v / len2.sqrt()

@@ -9,6 +9,7 @@
 //! vector. The kernel (`kernel`) then does only per-point work.
 
 use crate::kernel::math::Exponent;
+use crate::reference::{cos_cutoff, normalize_or_zero};
 use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
 use glam::{Vec3, Vec4Swizzles};
 
@@ -95,26 +96,6 @@ pub(crate) struct Cone {
     pub exponent: Exponent,
     /// The same, for computing the constant spot factor of a directional light.
     pub exponent_value: f32,
-}
-
-/// cos(cutoff) with cos(90°) exactly 0 (the reference path's rule).
-fn cos_cutoff(degrees: f32) -> f32 {
-    if degrees == 90.0 {
-        0.0
-    } else {
-        f64::from(degrees).to_radians().cos() as f32
-    }
-}
-
-/// The reference path's normalization, for the values the kernel takes as constants, so
-/// that state-only quantities are bit-identical to the reference's.
-fn normalize_or_zero(v: Vec3) -> Vec3 {
-    let len2 = v.length_squared();
-    if (f32::MIN_POSITIVE..=f32::MAX).contains(&len2) {
-        v / len2.sqrt()
-    } else {
-        Vec3::ZERO
-    }
 }
 
 impl Shader {

@@ -11,13 +11,19 @@
 
 use super::simd::Lanes;
 
-/// `1 / sqrt(x)` to about 2⁻²² relative, for normal, finite `x > 0`.
+/// `1 / sqrt(x)` to within about one ulp, for normal, finite `x > 0`.
+///
+/// One Newton step on the 12-bit estimate leaves an error of up to 2e-7 that is always
+/// negative (Newton converges from below here), so unit vectors would come out one or two ulps
+/// short, and a power like (n·ĥ)^128 amplifies a systematic bias. A second step, in
+/// correction form `y + y·(0.5 - 0.5·x·y²)`, removes it.
 #[inline(always)]
 pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
+    let half_x = L::splat(0.5) * x;
     let y = x.rsqrt_estimate();
-    // Newton step y' = y (1.5 - 0.5 x y²).
-    let half_x_y = (L::splat(0.5) * x) * y;
-    y * half_x_y.mul_neg_add(y, L::splat(1.5))
+    let y = y * (half_x * y).mul_neg_add(y, L::splat(1.5));
+    let correction = (half_x * y).mul_neg_add(y, L::splat(0.5));
+    y.mul_add(correction, y)
 }
 
 /// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
@@ -106,7 +112,10 @@ pub(crate) fn pow<L: Lanes>(x: L, s: f32) -> L {
     let e = (log * L::splat(s))
         .fast_max(L::splat(-127.0))
         .fast_min(L::splat(128.0));
-    exp2(e).fast_min(L::splat(f32::MAX)) & positive
+    // 2^e for e in [127, 128] is finite but would round its integer part to 128, past the
+    // largest exponent: compute 2^(e-1)·2 there.
+    let top = e.simd_gt(L::splat(127.0)) & L::splat(1.0);
+    ((exp2(e - top) * (top + L::splat(1.0))).fast_min(L::splat(f32::MAX))) & positive
 }
 
 /// A uniform exponent (shininess or spot exponent), classified once when the state is
@@ -289,8 +298,11 @@ mod tests {
         let x = 1e-40f32;
         let exact = f64::from(x).powf(0.01);
         assert!(rel(f64::from(lanes(|v| pow(v, 0.01), x)), exact) < 1e-6);
-        // Overflow saturates to a finite value.
-        let big = lanes(|v| pow(v, 128.0), 1e3);
-        assert!(big.is_finite() && big > 1e38);
+        // Overflow saturates to f32::MAX; just below it the result is still exact.
+        assert_eq!(lanes(|v| pow(v, 128.0), 1e3), f32::MAX);
+        let (x, s) = (2.391_832_8f32, 101.458_34f32);
+        let exact = f64::from(x).powf(f64::from(s));
+        assert!(exact < f64::from(f32::MAX));
+        assert!(rel(f64::from(lanes(|v| pow(v, s), x)), exact) < 1e-5);
     }
 }

@@ -336,6 +336,22 @@ fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     (v.scale(inv), len2, inv)
 }
 
+/// [`normalize_or_zero`] on a public lane vector: the kernel's `GL_NORMALIZE`, bit for bit,
+/// for the front end's eye-space normal output.
+#[inline(always)]
+pub(crate) fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
+    let (n, _, _) = normalize_or_zero(V3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    });
+    Vec3x8 {
+        x: n.x,
+        y: n.y,
+        z: n.z,
+    }
+}
+
 /// What a light's position makes of a point: VP, attenuation, spot factor and the halfway
 /// vector, plus the diagnostics the step-function tests need.
 struct Geometry<L> {

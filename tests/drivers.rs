@@ -1,0 +1,496 @@
+//! The slice drivers: every input layout (SoA, AoS with and without colors, interleaved
+//! `[Vertex]`) and every output (`[Vec4]`, `SoaColorsMut`, RGBA8, `Outputs` with several
+//! `ColorOutput`s), at every length from 0 to 40, so every tail length 0..8 is covered
+//! several times.
+//!
+//! - Every value is within `gl_lighting::verify`'s tolerance of the reference path,
+//!   called point by point.
+//! - RGBA8 equals `rgba8(reference color)`, except that a difference of one step is allowed
+//!   where the reference's tolerance interval straddles a rounding boundary
+//!   (c · 255 + 0.5 an integer): there a correct float value may round either way.
+//! - A point's colors do not depend on where it sits in the slice: they are bitwise equal
+//!   to shading it alone (which puts it in lane 0 of a batch padded with 7 other points).
+//! - Mismatched lengths return `ShadeError::LengthMismatch` naming the slice, and write
+//!   nothing.
+//!
+//! States and points come from `gl_lighting::strategies` with a fixed seed, so the file
+//! is deterministic; the special points (at a light, grazing, ...) are included.
+
+#![cfg(feature = "proptest")]
+
+use gl_lighting::strategies::{self, Config};
+use gl_lighting::verify::{self, Point, Verdict};
+use gl_lighting::{
+    AosPoints, ColorMaterial, ColorMaterialMode, ColorOutput, ColorTarget, Face, LightingState,
+    Outputs, ShadeError, Shader, SoaColorsMut, SoaPoints, Vertex, rgba8,
+};
+use glam::{Vec3, Vec4};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
+
+const MAX_LENGTH: usize = 40;
+
+const ALL_OUTPUTS: [ColorOutput; 6] = [
+    ColorOutput::Color,
+    ColorOutput::Primary,
+    ColorOutput::Secondary,
+    ColorOutput::BackColor,
+    ColorOutput::BackPrimary,
+    ColorOutput::BackSecondary,
+];
+
+fn generate<T>(runner: &mut TestRunner, strategy: impl Strategy<Value = T>) -> T {
+    strategy
+        .new_tree(runner)
+        .expect("the strategies never reject")
+        .current()
+}
+
+/// Random states, then the same states with the features the drivers must route forced
+/// on: per-point colors (color material on both faces), two-sided lighting with separate
+/// specular (six distinct outputs), and no clamping.
+fn states(runner: &mut TestRunner) -> Vec<LightingState> {
+    let mut states: Vec<LightingState> = (0..4)
+        .map(|_| generate(runner, strategies::lighting_state(&Config::default())))
+        .collect();
+    let mut s = generate(runner, strategies::lighting_state(&Config::default()));
+    s.color_material = Some(ColorMaterial {
+        face: Face::FrontAndBack,
+        mode: ColorMaterialMode::AmbientAndDiffuse,
+    });
+    s.light_model.two_side = true;
+    s.light_model.color_control = gl_lighting::ColorControl::SeparateSpecularColor;
+    states.push(s.clone());
+    s.clamp_vertex_color = false;
+    states.push(s);
+    for s in &states {
+        assert_eq!(s.validate(), Ok(()));
+    }
+    states
+}
+
+/// Input slices of one point set, in every layout.
+struct Input {
+    points: Vec<Point>,
+    position: Vec<Vec3>,
+    normal: Vec<Vec3>,
+    color: Vec<Vec4>,
+    vertices: Vec<Vertex>,
+    soa: [Vec<f32>; 10],
+}
+
+impl Input {
+    fn new(points: Vec<Point>) -> Self {
+        let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
+        let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
+        let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
+        let vertices = points
+            .iter()
+            .map(|p| Vertex {
+                position: p.position.to_array(),
+                normal: p.normal.to_array(),
+            })
+            .collect();
+        let column = |f: &dyn Fn(&Point) -> f32| points.iter().map(f).collect::<Vec<f32>>();
+        let soa = [
+            column(&|p| p.position.x),
+            column(&|p| p.position.y),
+            column(&|p| p.position.z),
+            column(&|p| p.normal.x),
+            column(&|p| p.normal.y),
+            column(&|p| p.normal.z),
+            column(&|p| p.color.x),
+            column(&|p| p.color.y),
+            column(&|p| p.color.z),
+            column(&|p| p.color.w),
+        ];
+        Self {
+            points,
+            position,
+            normal,
+            color,
+            vertices,
+            soa,
+        }
+    }
+
+    fn aos(&self, with_color: bool) -> AosPoints<'_> {
+        AosPoints {
+            position: &self.position,
+            normal: &self.normal,
+            color: with_color.then_some(self.color.as_slice()),
+        }
+    }
+
+    fn soa(&self) -> SoaPoints<'_> {
+        let s = &self.soa;
+        SoaPoints {
+            position: [&s[0], &s[1], &s[2]],
+            normal: [&s[3], &s[4], &s[5]],
+            color: Some([&s[6], &s[7], &s[8], &s[9]]),
+        }
+    }
+
+    /// Point `i` alone, as a one-point input.
+    fn single(&self, i: usize) -> Input {
+        Input::new(vec![self.points[i]])
+    }
+}
+
+/// Structure-of-arrays color storage.
+#[derive(Clone, Debug, PartialEq)]
+struct SoaColors([Vec<f32>; 4]);
+
+impl SoaColors {
+    fn new(n: usize, fill: f32) -> Self {
+        Self([vec![fill; n], vec![fill; n], vec![fill; n], vec![fill; n]])
+    }
+
+    fn target(&mut self) -> SoaColorsMut<'_> {
+        let [r, g, b, a] = &mut self.0;
+        SoaColorsMut { r, g, b, a }
+    }
+
+    fn to_vec4(&self) -> Vec<Vec4> {
+        let [r, g, b, a] = &self.0;
+        (0..r.len())
+            .map(|i| Vec4::new(r[i], g[i], b[i], a[i]))
+            .collect()
+    }
+}
+
+/// Asserts every value of `outputs` within the tolerance of the reference (steps
+/// accepted), naming the driver.
+fn assert_matches_reference(
+    state: &LightingState,
+    points: &AosPoints<'_>,
+    outputs: &[(ColorOutput, &[Vec4])],
+    driver: &str,
+) {
+    let checks =
+        verify::check_colors(state, points, outputs).unwrap_or_else(|e| panic!("{driver}: {e}"));
+    assert_eq!(checks.len(), points.position.len() * outputs.len() * 4);
+    if let Some(bad) = checks.iter().find(|c| c.verdict == Verdict::Outside) {
+        panic!("{driver}, {} points: {bad}", points.position.len());
+    }
+}
+
+/// Bit patterns, so that -0.0 and 0.0 differ and equal NaNs compare equal.
+fn bits(v: &[Vec4]) -> Vec<[u32; 4]> {
+    v.iter().map(|c| c.to_array().map(f32::to_bits)).collect()
+}
+
+/// Asserts the RGBA8 colors equal `rgba8` of the reference, or lie within the rounding of
+/// the reference's tolerance interval: `rgba8` is monotone, so the bytes of the interval's
+/// ends bracket every correct value. For a plain-tolerance value (bound < 1/255) that
+/// allows a difference of 1 exactly where the interval straddles a rounding boundary.
+/// Values accepted at a step (the f_i gate, the spot cone) may legitimately be far from the
+/// reference; they must match the same kernel's float output instead. `floats` are that
+/// output, from the same shader.
+fn assert_rgba8_matches(
+    state: &LightingState,
+    points: &AosPoints<'_>,
+    output: ColorOutput,
+    floats: &[Vec4],
+    bytes: &[[u8; 4]],
+) -> usize {
+    let checks = verify::check_colors(state, points, &[(output, floats)]).expect("same shapes");
+    let byte = |v: f32| rgba8(Vec4::splat(v))[0];
+    let mut off_by_one = 0;
+    for c in &checks {
+        let got = bytes[c.vertex][c.channel];
+        let (center, bound) = match c.verdict {
+            Verdict::AtStep(_) => (c.other, verify::ABSOLUTE_TOLERANCE),
+            _ => (c.reference, c.bound),
+        };
+        let want = byte(center);
+        if got == want {
+            continue;
+        }
+        let (lo, hi) = (byte(center - bound), byte(center + bound));
+        assert!(
+            (lo..=hi).contains(&got),
+            "{output:?}[{}] channel {}: rgba8 {got}, value {center} -> {want}, interval {lo}..={hi}",
+            c.vertex,
+            c.channel,
+        );
+        off_by_one += usize::from(got.abs_diff(want) == 1);
+    }
+    off_by_one
+}
+
+#[test]
+fn every_layout_and_output_matches_the_reference_at_every_length() {
+    let mut runner = TestRunner::deterministic();
+    // RGBA8 values one step from rgba8(reference), at a rounding boundary.
+    let mut rounding = 0;
+    for state in states(&mut runner) {
+        let shader = Shader::new(&state).expect("valid");
+        for n in 0..=MAX_LENGTH {
+            let input = Input::new(generate(
+                &mut runner,
+                strategies::points(&state, &Config::default(), n),
+            ));
+            let white = input.aos(false);
+            let colored = input.aos(true);
+
+            // AoS without colors, AoS with colors, interleaved vertices: [Vec4] output.
+            let mut aos = vec![Vec4::NAN; n];
+            shader.shade(&white, aos.as_mut_slice()).unwrap();
+            assert_matches_reference(&state, &white, &[(ColorOutput::Color, &aos)], "AoS");
+            let mut aos_colored = vec![Vec4::NAN; n];
+            shader.shade(&colored, aos_colored.as_mut_slice()).unwrap();
+            assert_matches_reference(
+                &state,
+                &colored,
+                &[(ColorOutput::Color, &aos_colored)],
+                "AoS with colors",
+            );
+            let mut interleaved = vec![Vec4::NAN; n];
+            shader
+                .shade_vertices(&input.vertices, &mut interleaved)
+                .unwrap();
+            assert_matches_reference(
+                &state,
+                &white,
+                &[(ColorOutput::Color, &interleaved)],
+                "[Vertex]",
+            );
+            // The same points in the same lanes give the same bits whatever the layout.
+            assert_eq!(
+                bits(&interleaved),
+                bits(&aos),
+                "[Vertex] vs AoS, {n} points"
+            );
+
+            // SoA input (with colors) into SoA output.
+            let mut soa = SoaColors::new(n, f32::NAN);
+            shader.shade(&input.soa(), &mut soa.target()).unwrap();
+            let soa = soa.to_vec4();
+            assert_matches_reference(&state, &colored, &[(ColorOutput::Color, &soa)], "SoA");
+            assert_eq!(bits(&soa), bits(&aos_colored), "SoA vs AoS, {n} points");
+
+            // RGBA8.
+            let mut bytes = vec![[7u8; 4]; n];
+            shader.shade(&colored, bytes.as_mut_slice()).unwrap();
+            rounding +=
+                assert_rgba8_matches(&state, &colored, ColorOutput::Color, &aos_colored, &bytes);
+
+            // Outputs: all six streams, in every kind of target, plus a second RGBA8 copy
+            // of the color sum.
+            let mut color = vec![Vec4::NAN; n];
+            let mut primary = SoaColors::new(n, f32::NAN);
+            let mut secondary = vec![Vec4::NAN; n];
+            let mut back_color = vec![Vec4::NAN; n];
+            let mut back_primary = SoaColors::new(n, f32::NAN);
+            let mut back_secondary = vec![Vec4::NAN; n];
+            let mut back_bytes = vec![[7u8; 4]; n];
+            let mut color_bytes = vec![[7u8; 4]; n];
+            {
+                let mut p = primary.target();
+                let mut bp = back_primary.target();
+                let mut outputs = Outputs::new()
+                    .with(ColorOutput::Color, color.as_mut_slice())
+                    .with(ColorOutput::Primary, &mut p)
+                    .with(ColorOutput::Secondary, secondary.as_mut_slice())
+                    .with(ColorOutput::BackColor, back_color.as_mut_slice())
+                    .with(ColorOutput::BackPrimary, &mut bp)
+                    .with(ColorOutput::BackSecondary, back_secondary.as_mut_slice())
+                    .with(ColorOutput::BackColor, back_bytes.as_mut_slice())
+                    .with(ColorOutput::Color, color_bytes.as_mut_slice());
+                shader.shade(&colored, &mut outputs).unwrap();
+            }
+            let (primary, back_primary) = (primary.to_vec4(), back_primary.to_vec4());
+            let streams: [(ColorOutput, &[Vec4]); 6] = [
+                (ColorOutput::Color, &color),
+                (ColorOutput::Primary, &primary),
+                (ColorOutput::Secondary, &secondary),
+                (ColorOutput::BackColor, &back_color),
+                (ColorOutput::BackPrimary, &back_primary),
+                (ColorOutput::BackSecondary, &back_secondary),
+            ];
+            assert_matches_reference(&state, &colored, &streams, "Outputs");
+            assert_eq!(
+                bits(&color),
+                bits(&aos_colored),
+                "Outputs vs AoS, {n} points"
+            );
+            assert_eq!(color_bytes, bytes, "RGBA8 in Outputs vs alone, {n} points");
+            rounding += assert_rgba8_matches(
+                &state,
+                &colored,
+                ColorOutput::BackColor,
+                &back_color,
+                &back_bytes,
+            );
+
+            // Every point alone: lane 0 of a padded batch, bitwise the same colors.
+            for i in 0..n {
+                let one = input.single(i);
+                let mut alone = [Vec4::NAN; 1];
+                shader.shade(&one.aos(false), alone.as_mut_slice()).unwrap();
+                assert_eq!(bits(&alone), bits(&aos[i..=i]), "AoS point {i} of {n}");
+                let mut alone = [Vec4::NAN; 6];
+                {
+                    let [a, b, c, d, e, f] = &mut alone;
+                    let (a, b, c) = (
+                        core::slice::from_mut(a),
+                        core::slice::from_mut(b),
+                        core::slice::from_mut(c),
+                    );
+                    let (d, e, f) = (
+                        core::slice::from_mut(d),
+                        core::slice::from_mut(e),
+                        core::slice::from_mut(f),
+                    );
+                    let mut outputs = Outputs::new();
+                    for (o, t) in ALL_OUTPUTS.iter().zip([a, b, c, d, e, f]) {
+                        outputs = outputs.with(*o, t);
+                    }
+                    shader.shade(&one.aos(true), &mut outputs).unwrap();
+                }
+                let along: Vec<Vec4> = streams.iter().map(|(_, s)| s[i]).collect();
+                assert_eq!(bits(&alone), bits(&along), "all outputs, point {i} of {n}");
+            }
+        }
+    }
+    println!("RGBA8 values one step off at a rounding boundary: {rounding}");
+}
+
+/// Checks that `shade` fails with a length mismatch naming `what`, and leaves `out`
+/// untouched.
+fn assert_mismatch<T: PartialEq + core::fmt::Debug + Clone>(
+    result: Result<(), ShadeError>,
+    what: &'static str,
+    expected: usize,
+    found: usize,
+    before: &T,
+    after: &T,
+) {
+    assert_eq!(
+        result,
+        Err(ShadeError::LengthMismatch {
+            what,
+            expected,
+            found,
+        })
+    );
+    assert_eq!(before, after, "{what}: something was written");
+}
+
+#[test]
+fn mismatched_lengths_are_errors_that_write_nothing() {
+    let mut runner = TestRunner::deterministic();
+    let state = generate(&mut runner, strategies::lighting_state(&Config::default()));
+    let shader = Shader::new(&state).expect("valid");
+    let n = 13;
+    let input = Input::new(generate(
+        &mut runner,
+        strategies::points(&state, &Config::default(), n),
+    ));
+    let sentinel = vec![Vec4::splat(-7.0); n];
+
+    // Each SoA slice one short, in turn.
+    const NAMES: [&str; 10] = [
+        "position.x",
+        "position.y",
+        "position.z",
+        "normal.x",
+        "normal.y",
+        "normal.z",
+        "color.r",
+        "color.g",
+        "color.b",
+        "color.a",
+    ];
+    for (k, name) in NAMES.iter().enumerate() {
+        let mut soa = input.soa.clone();
+        soa[k].pop();
+        let points = SoaPoints {
+            position: [&soa[0], &soa[1], &soa[2]],
+            normal: [&soa[3], &soa[4], &soa[5]],
+            color: Some([&soa[6], &soa[7], &soa[8], &soa[9]]),
+        };
+        let mut out = sentinel.clone();
+        let r = shader.shade(&points, out.as_mut_slice());
+        // position.x sets the length, so the others are measured against it.
+        let (expected, found) = if k == 0 { (n - 1, n) } else { (n, n - 1) };
+        let name = if k == 0 { "position.y" } else { name };
+        assert_mismatch(r, name, expected, found, &sentinel, &out);
+    }
+
+    // AoS: a short normal slice, a short color slice.
+    let mut out = sentinel.clone();
+    let short = AosPoints {
+        normal: &input.normal[1..],
+        ..input.aos(false)
+    };
+    let r = shader.shade(&short, out.as_mut_slice());
+    assert_mismatch(r, "normal", n, n - 1, &sentinel, &out);
+    let short = AosPoints {
+        color: Some(&input.color[..n - 2]),
+        ..input.aos(true)
+    };
+    let r = shader.shade(&short, out.as_mut_slice());
+    assert_mismatch(r, "color", n, n - 2, &sentinel, &out);
+
+    // Outputs of the wrong length: [Vec4], RGBA8, a short SoA channel, one of several
+    // targets of an Outputs.
+    let points = input.aos(true);
+    let mut long = vec![Vec4::splat(-7.0); n + 1];
+    let before = long.clone();
+    let r = shader.shade(&points, long.as_mut_slice());
+    assert_mismatch(r, "output", n, n + 1, &before, &long);
+    let mut bytes = vec![[7u8; 4]; n - 1];
+    let before = bytes.clone();
+    let r = shader.shade(&points, bytes.as_mut_slice());
+    assert_mismatch(r, "output", n, n - 1, &before, &bytes);
+    let mut soa = SoaColors::new(n, -7.0);
+    soa.0[2].pop();
+    let before = soa.clone();
+    let r = shader.shade(&points, &mut soa.target());
+    assert_mismatch(r, "output.b", n, n - 1, &before, &soa);
+    // A channel too long is as wrong as one too short.
+    let mut soa = SoaColors::new(n, -7.0);
+    soa.0[3].push(-7.0);
+    let before = soa.clone();
+    let r = shader.shade(&points, &mut soa.target());
+    assert_mismatch(r, "output.a", n, n + 1, &before, &soa);
+    let mut good = sentinel.clone();
+    let mut bad = vec![Vec4::splat(-7.0); n - 3];
+    let r = {
+        let mut outputs = Outputs::new()
+            .with(ColorOutput::Color, good.as_mut_slice())
+            .with(ColorOutput::Primary, bad.as_mut_slice());
+        shader.shade(&points, &mut outputs)
+    };
+    // The target is named by the output it receives.
+    assert_mismatch(r, "primary", n, n - 3, &sentinel, &good);
+    assert_eq!(bad, vec![Vec4::splat(-7.0); n - 3]);
+
+    // The Display names the slice and both lengths.
+    let e = shader.shade(&short, out.as_mut_slice()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "color has 11 elements, but the input has 13 points"
+    );
+}
+
+#[test]
+fn empty_input_is_fine_everywhere() {
+    let mut runner = TestRunner::deterministic();
+    let state = generate(&mut runner, strategies::lighting_state(&Config::default()));
+    let shader = Shader::new(&state).expect("valid");
+    let input = Input::new(Vec::new());
+    let mut out: [Vec4; 0] = [];
+    let mut bytes: [[u8; 4]; 0] = [];
+    assert_eq!(shader.shade(&input.aos(true), out.as_mut_slice()), Ok(()));
+    assert_eq!(shader.shade(&input.soa(), bytes.as_mut_slice()), Ok(()));
+    assert_eq!(shader.shade_vertices(&[], &mut out), Ok(()));
+    let mut soa = SoaColors::new(0, 0.0);
+    assert_eq!(
+        shader.shade_soa([&[], &[], &[]], [&[], &[], &[]], &mut soa.target()),
+        Ok(())
+    );
+    assert_eq!(ColorTarget::len(&soa.target()), 0);
+}

@@ -1,0 +1,207 @@
+//! The SIMD kernel against the scalar reference path, under the tolerance rules of
+//! `gl_lighting::verify`: every term of every lane of `Shader::terms_batch`, and every
+//! output (front and back primary, secondary and color sum) of `Shader::shade_batch`.
+//!
+//! States and points come from `gl_lighting::strategies` (all features, 0..=8 lights, the
+//! special points: at a light, grazing, facing away, light opposite the viewer, at the
+//! eye). The default case count keeps this file quick in a debug build; set
+//! `PROPTEST_CASES` for a longer run. Failing cases are saved to
+//! `proptest-regressions/kernel_vs_reference.txt` and replayed first on every run.
+//!
+//! # Known disagreements beyond the rules
+//!
+//! At the steepest points of the powers (exponent or shininess 128 with the base at 1)
+//! the kernel and the reference differ by more than `verify`'s power rule allows, by about
+//! 13%: the rule gives the base x of x^s a float32 budget of 2.4e-7 (`UNIT_VECTOR_ERROR`),
+//! and there the two bases differ by 3.6e-7. The kernel's unit vectors come from one
+//! Newton step on the reciprocal square root estimate, which converges from below, so its
+//! t = -VP.ŝ and (with GL_NORMALIZE) n.ĥ come out at 1 - 2^-22 where the reference's
+//! correctly rounded vectors give 1 + 2^-23. The two tests at the end of this file are the
+//! minimal cases; `proptest-regressions/kernel_vs_reference.txt` holds the cases the
+//! properties found. They fail until the kernel's normalization or the rule changes.
+
+#![cfg(feature = "proptest")]
+
+use gl_lighting::strategies::{self, Config, PointKind};
+use gl_lighting::verify::{self, Point};
+use gl_lighting::{AosPoints, ColorOutput, ColorX8, PointBatch, Shader, Vec3x8};
+use glam::Vec4;
+use proptest::prelude::*;
+use proptest::test_runner::{Config as ProptestConfig, FileFailurePersistence};
+
+/// Cases per property by default (each case is one state and one batch of 8 points).
+///
+/// 1024 cases of the four properties take about 1 s with the crate's `[profile.test]`
+/// (opt-level 2) and about 8 s unoptimized on 2 cores (3.7 ms per case and property,
+/// measured).
+const DEFAULT_CASES: u32 = 1024;
+
+fn proptest_config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DEFAULT_CASES);
+    ProptestConfig {
+        cases,
+        // proptest's default location is derived from the source path and, for an
+        // integration test, ends up next to it; keep the file in proptest-regressions/.
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/proptest-regressions/kernel_vs_reference.txt"
+        )))),
+        ..ProptestConfig::default()
+    }
+}
+
+fn batch(points: &[Point]) -> PointBatch {
+    let p: [Point; 8] = points.try_into().expect("8 points per batch");
+    PointBatch {
+        position: Vec3x8::from_vecs(p.map(|p| p.position)),
+        normal: Vec3x8::from_vecs(p.map(|p| p.normal)),
+        color: ColorX8::from_vecs(p.map(|p| p.color)),
+    }
+}
+
+/// Where the spot factor t^128 amplifies rounding most: positional spotlights (a
+/// directional light's spot factor is the same for every point) with exponent 128, and
+/// points on their axes (t = 1).
+fn spot_axes() -> Config {
+    Config {
+        min_lights: 1,
+        max_lights: 2,
+        directional: false,
+        spot_exponent: (128.0, 128.0),
+        point_kinds: vec![(1, PointKind::SpotAxis)],
+        ..Config::default()
+    }
+}
+
+/// Where the specular power (n.ĥ)^128 amplifies rounding most: shininess 128 and normals
+/// along ĥ, the peak of the highlight.
+fn highlight_peaks() -> Config {
+    Config {
+        min_lights: 1,
+        max_lights: 2,
+        spot_exponent: (0.0, 0.0),
+        shininess: (128.0, 128.0),
+        point_kinds: vec![(1, PointKind::Highlight)],
+        ..Config::default()
+    }
+}
+
+fn check_terms_of_batch(
+    state: &gl_lighting::LightingState,
+    points: &[Point],
+) -> Result<(), String> {
+    let shader = Shader::new(state).expect("generated states are valid");
+    let kernel = shader.terms_batch(&batch(points));
+    for (lane, (point, terms)) in points.iter().zip(&kernel).enumerate() {
+        verify::compare_terms(state, point, terms)
+            .map_err(|e| format!("lane {lane}, {point:?}: {e}"))?;
+    }
+    Ok(())
+}
+
+const ALL_OUTPUTS: [ColorOutput; 6] = [
+    ColorOutput::Color,
+    ColorOutput::Primary,
+    ColorOutput::Secondary,
+    ColorOutput::BackColor,
+    ColorOutput::BackPrimary,
+    ColorOutput::BackSecondary,
+];
+
+proptest! {
+    #![proptest_config(proptest_config())]
+
+    /// Every term of every lane, as the kernel computes it, against the reference.
+    #[test]
+    fn every_term_matches_the_reference(
+        (state, points) in strategies::state_and_points(&Config::default(), 8)
+    ) {
+        check_terms_of_batch(&state, &points).map_err(TestCaseError::fail)?;
+    }
+
+    /// The spot factor on the axis of an exponent-128 spotlight.
+    #[test]
+    fn terms_on_spot_axes_match_the_reference(
+        (state, points) in strategies::state_and_points(&spot_axes(), 8)
+    ) {
+        check_terms_of_batch(&state, &points).map_err(TestCaseError::fail)?;
+    }
+
+    /// The specular term at the peak of a shininess-128 highlight.
+    #[test]
+    fn terms_at_highlight_peaks_match_the_reference(
+        (state, points) in strategies::state_and_points(&highlight_peaks(), 8)
+    ) {
+        check_terms_of_batch(&state, &points).map_err(TestCaseError::fail)?;
+    }
+
+    /// Every output of the fast path, against the reference's colors.
+    #[test]
+    fn every_output_matches_the_reference(
+        (state, points) in strategies::state_and_points(&Config::default(), 8)
+    ) {
+        let shader = Shader::new(&state).expect("generated states are valid");
+        let colors = shader.shade_batch(&batch(&points));
+        let streams: Vec<(ColorOutput, Vec<Vec4>)> = ALL_OUTPUTS
+            .iter()
+            .map(|&o| (o, (0..8).map(|i| o.select(&colors).lane(i)).collect()))
+            .collect();
+        let outputs: Vec<(ColorOutput, &[Vec4])> =
+            streams.iter().map(|(o, v)| (*o, v.as_slice())).collect();
+        let position: Vec<_> = points.iter().map(|p| p.position).collect();
+        let normal: Vec<_> = points.iter().map(|p| p.normal).collect();
+        let color: Vec<_> = points.iter().map(|p| p.color).collect();
+        let report = verify::compare_colors(
+            &state,
+            &AosPoints { position: &position, normal: &normal, color: Some(&color) },
+            &outputs,
+        );
+        prop_assert!(report.passed(), "{}", report);
+        prop_assert_eq!(report.values, 8 * 6 * 4);
+    }
+}
+
+/// A positional spotlight with exponent 128 and a point on its axis, so t = 1 exactly:
+/// the reference computes t = 1.0000001 (spot 1.0000153 = (1 + 2^-23)^128) and the kernel
+/// t = 0.99999976 (spot 0.9999695 = (1 - 2^-22)^128). The difference, 4.58e-5 relative,
+/// is above the rule's 1e-5 + (1 + 2.4e-7)^128 - 1 = 4.07e-5.
+#[test]
+fn known_spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
+    use gl_lighting::{Light, LightingState};
+    use glam::Vec3;
+    let mut light = Light::positional(Vec3::new(-7.061_396_6, 3.260_916_5, -1.204_769_6));
+    light.spot_cutoff = 30.0;
+    light.spot_exponent = 128.0;
+    light.spot_direction = Vec3::new(0.601_433_46, -0.775_599, -0.191_634_88);
+    let state = LightingState::with_lights([light]);
+    let point = Point::new(
+        Vec3::new(-4.440_605_6, -0.118_813_99, -2.039_832_8),
+        Vec3::Z,
+    );
+    check_terms_of_batch(&state, &[point; 8]).unwrap();
+}
+
+/// GL_NORMALIZE, shininess 128, one white light, and the normal along ĥ (at length 0.5):
+/// n.ĥ = 1 exactly, and the reference computes 1.0000001 (specular 1.0000153) while the
+/// kernel, which normalizes n as well as VP and h, computes 0.99999976 (0.9999695): 4.58e-5
+/// relative against the rule's 4.07e-5. Without GL_NORMALIZE no such case was found in
+/// 400 000 points at highlight peaks.
+#[test]
+fn known_specular_at_a_normalized_highlight_peak_with_shininess_128() {
+    use gl_lighting::{Light, LightingState};
+    use glam::{Vec3, Vec4};
+    let mut state = LightingState::with_lights([Light::positional(Vec3::new(
+        -7.462_758, 5.409_089, 8.722_227,
+    ))]);
+    state.material.specular = Vec4::ONE;
+    state.material.shininess = 128.0;
+    state.normalize = true;
+    let point = Point::new(
+        Vec3::new(-3.792_704_3, 9.157_008, -5.988_117),
+        Vec3::new(-0.059_620_846, -0.060_885_787, 0.492_684_78),
+    );
+    check_terms_of_batch(&state, &[point; 8]).unwrap();
+}
