@@ -1,18 +1,27 @@
-//! Shades the vertices of a JSON scene and prints their colors as JSON.
+//! Shades the vertices of a JSON scene and prints their colors as JSON; compares another
+//! implementation's colors with the reference; writes random scenes.
 //!
 //! ```text
 //! cargo run --release --example shade -- SCENE.json [--path simd|reference] [-o OUT.json]
+//! cargo run --release --example shade -- --compare OTHER.json SCENE.json
+//! cargo run --release --all-features --example shade -- --random-scene SEED [--lights N] [--vertices N]
 //! ```
 //!
-//! The scene and output formats are described in the README. Errors (unreadable file,
-//! invalid JSON, invalid GL state, bad arguments) print one line and exit with code 2.
+//! `--compare` reads another implementation's output for SCENE.json (the output format) and
+//! prints the verification report of `gl_lighting::verify`: exit 0 when it passes, 1 on a real
+//! mismatch. `--random-scene` (feature `proptest`) writes a random valid scene from
+//! `gl_lighting::strategies`, the same for the same seed. The scene and output formats are
+//! described in the README. Errors (unreadable file, invalid JSON, invalid GL state, bad
+//! arguments) print one line and exit with code 2.
 
 use gl_lighting::scene::{Scene, ShadeOutput};
-use gl_lighting::{AosPoints, ColorOutput, Outputs, Shader, reference};
+use gl_lighting::{AosPoints, ColorOutput, Outputs, Shader, reference, verify};
 use glam::Vec4;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: shade SCENE.json [--path simd|reference] [-o OUT.json]";
+const USAGE: &str = "usage: shade SCENE.json [--path simd|reference] [-o OUT.json] | \
+                     shade --compare OTHER.json SCENE.json | \
+                     shade --random-scene SEED [--lights N] [--vertices N]";
 
 #[derive(Clone, Copy, PartialEq)]
 enum Path {
@@ -20,14 +29,32 @@ enum Path {
     Reference,
 }
 
-struct Args {
-    scene: String,
-    path: Path,
-    out: Option<String>,
+enum Command {
+    Shade {
+        scene: String,
+        path: Path,
+        out: Option<String>,
+    },
+    Compare {
+        other: String,
+        scene: String,
+    },
+    RandomScene {
+        seed: u64,
+        lights: Option<usize>,
+        vertices: usize,
+    },
 }
 
-fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
-    let (mut scene, mut path, mut out) = (None, Path::Simd, None);
+fn number<T: std::str::FromStr>(flag: &str, value: Option<String>) -> Result<T, String> {
+    let v = value.ok_or_else(|| format!("{flag} needs a value"))?;
+    v.parse()
+        .map_err(|_| format!("{flag}: `{v}` is not a non-negative integer"))
+}
+
+fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Command, String> {
+    let (mut files, mut path, mut out) = (Vec::new(), Path::Simd, None);
+    let (mut compare, mut seed, mut lights, mut vertices) = (false, None, None, 64);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--path" => {
@@ -41,17 +68,32 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
                 }
             }
             "-o" | "--out" => out = Some(args.next().ok_or("-o needs a file name")?),
+            "--compare" => compare = true,
+            "--random-scene" => seed = Some(number("--random-scene", args.next())?),
+            "--lights" => lights = Some(number("--lights", args.next())?),
+            "--vertices" => vertices = number("--vertices", args.next())?,
             "-h" | "--help" => return Err(USAGE.into()),
             s if s.starts_with('-') => return Err(format!("unknown option `{s}`; {USAGE}")),
-            s if scene.is_none() => scene = Some(s.to_string()),
-            s => return Err(format!("unexpected argument `{s}`; {USAGE}")),
+            s => files.push(s.to_string()),
         }
     }
-    Ok(Args {
-        scene: scene.ok_or(USAGE)?,
-        path,
-        out,
-    })
+    match (seed, compare, files.as_slice()) {
+        (Some(seed), false, []) => Ok(Command::RandomScene {
+            seed,
+            lights,
+            vertices,
+        }),
+        (None, true, [other, scene]) => Ok(Command::Compare {
+            other: other.clone(),
+            scene: scene.clone(),
+        }),
+        (None, false, [scene]) => Ok(Command::Shade {
+            scene: scene.clone(),
+            path,
+            out,
+        }),
+        _ => Err(USAGE.into()),
+    }
 }
 
 /// Shades every vertex through the SIMD slice drivers, all outputs in one pass.
@@ -110,25 +152,105 @@ fn shade_reference(scene: &Scene) -> ShadeOutput {
     ShadeOutput::from_shaded(&scene.state, &shaded)
 }
 
-fn run() -> Result<(), String> {
-    let args = parse_args(std::env::args().skip(1))?;
-    let text = std::fs::read_to_string(&args.scene).map_err(|e| format!("{}: {e}", args.scene))?;
-    let scene = Scene::from_json(&text).map_err(|e| format!("{}: {e}", args.scene))?;
-    let output = match args.path {
+fn read_scene(path: &str) -> Result<Scene, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    Scene::from_json(&text).map_err(|e| format!("{path}: {e}"))
+}
+
+fn shade(scene_path: &str, path: Path, out: Option<&str>) -> Result<(), String> {
+    let scene = read_scene(scene_path)?;
+    let output = match path {
         Path::Simd => shade_simd(&scene)?,
         Path::Reference => shade_reference(&scene),
     };
     let json = output.to_json();
-    match &args.out {
-        Some(path) => std::fs::write(path, json).map_err(|e| format!("{path}: {e}"))?,
+    match out {
+        Some(file) => std::fs::write(file, json).map_err(|e| format!("{file}: {e}"))?,
         None => print!("{json}"),
     }
     Ok(())
 }
 
+/// Prints the verification report; `Ok(false)` on a real mismatch.
+fn compare(other_path: &str, scene_path: &str) -> Result<bool, String> {
+    let scene = read_scene(scene_path)?;
+    let text = std::fs::read_to_string(other_path).map_err(|e| format!("{other_path}: {e}"))?;
+    let other = ShadeOutput::from_json(&text).map_err(|e| format!("{other_path}: {e}"))?;
+    if other.colors.len() != scene.vertices.len() {
+        return Err(format!(
+            "{other_path}: colors has {} entries, but {scene_path} has {} vertices",
+            other.colors.len(),
+            scene.vertices.len()
+        ));
+    }
+    let report = verify::compare_shade_output(&scene, &other);
+    print!("{report}");
+    Ok(report.passed())
+}
+
+#[cfg(feature = "proptest")]
+fn random_scene(seed: u64, lights: Option<usize>, vertices: usize) -> Result<String, String> {
+    use gl_lighting::scene::SceneVertex;
+    use gl_lighting::strategies::{self, Config};
+    use proptest::strategy::{Strategy, ValueTree};
+    use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
+
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &key);
+    let mut runner = TestRunner::new_with_rng(Default::default(), rng);
+    let config = match lights {
+        Some(n) => Config::default().with_lights(n),
+        None => Config::default(),
+    };
+    let state = strategies::lighting_state(&config)
+        .new_tree(&mut runner)
+        .map_err(|e| e.to_string())?
+        .current();
+    let points = strategies::points(&state, &config, vertices)
+        .new_tree(&mut runner)
+        .map_err(|e| e.to_string())?
+        .current();
+    // The scene format carries a vertex color only while color material uses it.
+    let colored = state.color_material.is_some();
+    let scene = Scene {
+        vertices: points
+            .iter()
+            .map(|p| SceneVertex {
+                position: p.position,
+                normal: p.normal,
+                color: colored.then_some(p.color),
+            })
+            .collect(),
+        state,
+    };
+    Ok(scene.to_json() + "\n")
+}
+
+#[cfg(not(feature = "proptest"))]
+fn random_scene(_: u64, _: Option<usize>, _: usize) -> Result<String, String> {
+    Err("--random-scene needs the `proptest` feature: cargo run --all-features --example shade -- ...".into())
+}
+
+fn run() -> Result<bool, String> {
+    match parse_args(std::env::args().skip(1))? {
+        Command::Shade { scene, path, out } => shade(&scene, path, out.as_deref()).map(|()| true),
+        Command::Compare { other, scene } => compare(&other, &scene),
+        Command::RandomScene {
+            seed,
+            lights,
+            vertices,
+        } => {
+            print!("{}", random_scene(seed, lights, vertices)?);
+            Ok(true)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     match run() {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
         Err(e) => {
             eprintln!("shade: {e}");
             ExitCode::from(2)
