@@ -11,6 +11,7 @@
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
 use crate::kernel::lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use crate::kernel::simd::Pair;
 use crate::shader::Shader;
 use core::fmt;
 use glam::{Vec3, Vec4};
@@ -18,6 +19,18 @@ use wide::{f32x8, i32x8};
 
 /// Points per batch: the kernel's lane count.
 pub const LANES: usize = 8;
+
+/// Batches per kernel pass in the drivers, and the lane type that holds them: four where
+/// AVX-512's 32 vector registers hold four batches' dependency chains, two elsewhere
+/// (measured: with 16 registers the spills of four cost more than the overlap gains).
+#[cfg(target_feature = "avx512f")]
+const GROUP: usize = 4;
+#[cfg(target_feature = "avx512f")]
+type Group = Pair<Pair<f32x8>>;
+#[cfg(not(target_feature = "avx512f"))]
+const GROUP: usize = 2;
+#[cfg(not(target_feature = "avx512f"))]
+type Group = Pair<f32x8>;
 
 /// A slice driver's error.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -498,16 +511,18 @@ impl Shader {
         let n = points.len()?;
         out.check_len(n)?;
         let mut start = 0;
-        // Two batches per kernel pass while they last (bit-for-bit the same colors as one
-        // at a time, with twice the independent work for the core to overlap).
-        while n - start >= 2 * LANES {
-            let [a, b] = self.shade_batch_pair(
-                &points.load(start, LANES),
-                &points.load(start + LANES, LANES),
-            );
-            out.store(start, LANES, &a);
-            out.store(start + LANES, LANES, &b);
-            start += 2 * LANES;
+        // Groups of batches per kernel pass while they last (bit-for-bit the same colors as
+        // one at a time, with independent work for the core to overlap).
+        while n - start >= GROUP * LANES {
+            let mut batches = [PointBatch::default(); GROUP];
+            for (k, b) in batches.iter_mut().enumerate() {
+                *b = points.load(start + k * LANES, LANES);
+            }
+            let colors = self.shade_group::<Group, GROUP>(&batches);
+            for (k, c) in colors.iter().enumerate() {
+                out.store(start + k * LANES, LANES, c);
+            }
+            start += GROUP * LANES;
         }
         while start < n {
             let count = (n - start).min(LANES);

@@ -203,14 +203,14 @@ fn length_mismatches_are_errors_and_write_nothing() {
     );
     assert!(out.iter().all(|&c| c == Vec4::splat(-7.0)));
 
-    // One SoA output channel short: the shortest channel is the output's length.
+    // One SoA output channel short: the error names the channel.
     let soa = SoaVertices::from_vertices(&vertices);
     let mut channels = soa_channels(100);
     channels[2].pop();
     assert_eq!(
         shader.shade_par_with(&soa.points(), soa_out(&mut channels), 8),
         Err(ShadeError::LengthMismatch {
-            what: "output",
+            what: "output.b",
             expected: 100,
             found: 99
         })

@@ -160,7 +160,7 @@ impl ColorX8 {
 
 /// Eight shading points: eye-space positions and normals, and the current color that
 /// `GL_COLOR_MATERIAL` tracks (ignored when it is disabled).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PointBatch {
     /// Eye-space positions V.
     pub position: Vec3x8,

@@ -19,7 +19,7 @@ use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Sha
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
 use lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
-use simd::{Lanes, X2};
+use simd::Lanes;
 use wide::f32x8;
 
 /// A 3-vector (or an RGB color) in lanes of `L`.
@@ -92,41 +92,32 @@ pub(crate) struct Points<L> {
     pub alpha: L,
 }
 
-impl Points<f32x8> {
+impl<L: Lanes> Points<L> {
+    /// The points of `L::BATCHES` batches (`batches.len()` must be `L::BATCHES`).
     #[inline(always)]
-    fn from_batch(b: &PointBatch) -> Self {
-        let v = |v: &Vec3x8| V3 {
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        };
-        Self {
-            position: v(&b.position),
-            normal: v(&b.normal),
-            rgb: V3 {
-                x: b.color.r,
-                y: b.color.g,
-                z: b.color.b,
-            },
-            alpha: b.color.a,
+    fn from_batches(batches: &[PointBatch]) -> Self {
+        debug_assert_eq!(batches.len(), L::BATCHES);
+        #[inline(always)]
+        fn lanes<L: Lanes>(b: &[PointBatch], f: impl Fn(&PointBatch) -> f32x8) -> L {
+            L::from_batches(|k| f(&b[k]))
         }
-    }
-}
-
-impl Points<X2> {
-    #[inline(always)]
-    fn from_pair(a: &PointBatch, b: &PointBatch) -> Self {
-        let (a, b) = (Points::from_batch(a), Points::from_batch(b));
-        let v = |a: V3<f32x8>, b: V3<f32x8>| V3 {
-            x: X2(a.x, b.x),
-            y: X2(a.y, b.y),
-            z: X2(a.z, b.z),
-        };
         Self {
-            position: v(a.position, b.position),
-            normal: v(a.normal, b.normal),
-            rgb: v(a.rgb, b.rgb),
-            alpha: X2(a.alpha, b.alpha),
+            position: V3 {
+                x: lanes(batches, |b| b.position.x),
+                y: lanes(batches, |b| b.position.y),
+                z: lanes(batches, |b| b.position.z),
+            },
+            normal: V3 {
+                x: lanes(batches, |b| b.normal.x),
+                y: lanes(batches, |b| b.normal.y),
+                z: lanes(batches, |b| b.normal.z),
+            },
+            rgb: V3 {
+                x: lanes(batches, |b| b.color.r),
+                y: lanes(batches, |b| b.color.g),
+                z: lanes(batches, |b| b.color.b),
+            },
+            alpha: lanes(batches, |b| b.color.a),
         }
     }
 }
@@ -246,45 +237,21 @@ impl<L: Lanes> Accumulate<L> {
     }
 }
 
-fn color_x8((rgb, a): (V3<f32x8>, f32x8)) -> ColorX8 {
-    ColorX8 {
-        r: rgb.x,
-        g: rgb.y,
-        b: rgb.z,
-        a,
-    }
-}
-
-impl FaceOut<f32x8> {
+impl<L: Lanes> FaceOut<L> {
+    /// Batch `k`'s colors.
     #[inline(always)]
-    fn to_x8(&self) -> FaceColorsX8 {
+    fn batch(&self, k: usize) -> FaceColorsX8 {
+        let color = |(rgb, a): (V3<L>, L)| ColorX8 {
+            r: rgb.x.batch(k),
+            g: rgb.y.batch(k),
+            b: rgb.z.batch(k),
+            a: a.batch(k),
+        };
         FaceColorsX8 {
-            primary: color_x8(self.primary),
-            secondary: color_x8(self.secondary),
-            color: color_x8(self.color),
+            primary: color(self.primary),
+            secondary: color(self.secondary),
+            color: color(self.color),
         }
-    }
-}
-
-impl FaceOut<X2> {
-    /// The two batches' colors.
-    #[inline(always)]
-    fn split(&self) -> [FaceColorsX8; 2] {
-        let half = |(rgb, a): (V3<X2>, X2), k: usize| {
-            let pick = |v: X2| if k == 0 { v.0 } else { v.1 };
-            ColorX8 {
-                r: pick(rgb.x),
-                g: pick(rgb.y),
-                b: pick(rgb.z),
-                a: pick(a),
-            }
-        };
-        let face = |k: usize| FaceColorsX8 {
-            primary: half(self.primary, k),
-            secondary: half(self.secondary, k),
-            color: half(self.color, k),
-        };
-        [face(0), face(1)]
     }
 }
 
@@ -581,45 +548,34 @@ impl Shader {
     /// Lights 8 points at once.
     #[inline]
     pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
-        let p = Points::from_batch(batch);
-        let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
-            (2, true) => self.accumulate::<_, 2, true>(&p),
-            (2, false) => self.accumulate::<_, 2, false>(&p),
-            (_, true) => self.accumulate::<_, 1, true>(&p),
-            (_, false) => self.accumulate::<_, 1, false>(&p),
-        };
-        BatchColors {
-            front: front.to_x8(),
-            back: if self.faces.len() == 2 {
-                back.to_x8()
-            } else {
-                FaceColorsX8::default()
-            },
-        }
+        let [colors] = self.shade_group::<f32x8, 1>(core::slice::from_ref(batch));
+        colors
     }
 
-    /// Lights two batches in one pass of the kernel, interleaving their dependency chains
-    /// (see `kernel::simd`); each result is bit-for-bit what [`Shader::shade_batch`] gives.
+    /// Lights `N` batches in one pass of the kernel with `L` holding all of them
+    /// (`L::BATCHES == N`), interleaving their dependency chains (see `kernel::simd`); each
+    /// result is bit-for-bit what [`Shader::shade_batch`] gives.
     #[inline]
-    pub(crate) fn shade_batch_pair(&self, a: &PointBatch, b: &PointBatch) -> [BatchColors; 2] {
-        let p = Points::from_pair(a, b);
+    pub(crate) fn shade_group<L: Lanes, const N: usize>(
+        &self,
+        batches: &[PointBatch],
+    ) -> [BatchColors; N] {
+        let p = Points::<L>::from_batches(batches);
         let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
             (2, true) => self.accumulate::<_, 2, true>(&p),
             (2, false) => self.accumulate::<_, 2, false>(&p),
             (_, true) => self.accumulate::<_, 1, true>(&p),
             (_, false) => self.accumulate::<_, 1, false>(&p),
         };
-        let (front, back) = (front.split(), back.split());
         let two_sided = self.faces.len() == 2;
-        let batch = |k: usize| BatchColors {
-            front: front[k],
-            back: if two_sided {
-                back[k]
-            } else {
-                FaceColorsX8::default()
-            },
-        };
-        [batch(0), batch(1)]
+        let mut out = [BatchColors::default(); N];
+        for (k, colors) in out.iter_mut().enumerate() {
+            colors.front = front.batch(k);
+            if two_sided {
+                colors.back = back.batch(k);
+            }
+        }
+        out
     }
 
     /// The per-term breakdown of [`Shader::shade_batch`], lane by lane, computed by the same
@@ -629,7 +585,7 @@ impl Shader {
             faces: [Vec::new(), Vec::new()],
             base: [(Vec3::ZERO, 0.0); 16],
         };
-        let p = Points::from_batch(batch);
+        let p = Points::<f32x8>::from_batches(core::slice::from_ref(batch));
         match self.faces.len() {
             2 => self.run::<_, _, 2, true>(&p, &mut rec),
             _ => self.run::<_, _, 1, true>(&p, &mut rec),

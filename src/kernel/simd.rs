@@ -1,12 +1,12 @@
 //! The seam between the kernel and its SIMD types: the [`Lanes`] trait, implemented by
-//! `wide::f32x8` (one batch of 8 points) and by [`X2`] (two batches side by side).
+//! `wide::f32x8` (one batch of 8 points) and by [`Pair`] (two groups side by side).
 //!
 //! The kernel is latency-bound: one light's term is a dependency chain of about 120 cycles
 //! (normalize, cone, halfway vector, power), longer than the reorder window can hide with the
 //! ~230 instructions a light costs. Running the same code on two independent batches at
-//! once gives the core two chains to overlap. `X2` applies every operation to both halves
-//! with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color whether
-//! it was shaded in a pair or alone.
+//! once gives the core independent chains to overlap. `Pair` applies every operation to both
+//! halves with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color
+//! whether it was shaded in a group or alone.
 
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
 use wide::{f32x8, u32x8};
@@ -43,6 +43,13 @@ pub(crate) trait Lanes:
     /// For `shifted` = n + 1.5·2²³ (n an integer in [-127, 128]): 2^n, with -127 giving 0
     /// and 128 infinity.
     fn two_to_the(shifted: Self) -> Self;
+
+    /// How many 8-lane batches a value holds.
+    const BATCHES: usize;
+    /// Builds a value from `BATCHES` batches, `get(k)` giving batch k.
+    fn from_batches(get: impl Fn(usize) -> f32x8) -> Self;
+    /// Batch `k` of the value.
+    fn batch(self, k: usize) -> f32x8;
 }
 
 /// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
@@ -122,48 +129,58 @@ impl Lanes for f32x8 {
         // << 23 is the float 2^n; the bits of 1.5·2²³ above bit 8 shift out.
         f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23)
     }
+    const BATCHES: usize = 1;
+    #[inline(always)]
+    fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
+        get(0)
+    }
+    #[inline(always)]
+    fn batch(self, _k: usize) -> f32x8 {
+        self
+    }
 }
 
-/// Two `f32x8` batches processed side by side (see the module docs).
+/// Two groups of batches processed side by side (see the module docs): `Pair<f32x8>` is
+/// 16 points, `Pair<Pair<f32x8>>` 32.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct X2(pub f32x8, pub f32x8);
+pub(crate) struct Pair<L>(pub L, pub L);
 
-macro_rules! x2_binary_ops {
+macro_rules! pair_binary_ops {
     ($($tr:ident $m:ident),*) => {$(
-        impl $tr for X2 {
-            type Output = X2;
+        impl<L: Lanes> $tr for Pair<L> {
+            type Output = Pair<L>;
             #[inline(always)]
-            fn $m(self, o: X2) -> X2 {
-                X2(self.0.$m(o.0), self.1.$m(o.1))
+            fn $m(self, o: Pair<L>) -> Pair<L> {
+                Pair(self.0.$m(o.0), self.1.$m(o.1))
             }
         }
     )*};
 }
-x2_binary_ops!(Add add, Sub sub, Mul mul, BitAnd bitand);
+pair_binary_ops!(Add add, Sub sub, Mul mul, BitAnd bitand);
 
-impl Neg for X2 {
-    type Output = X2;
+impl<L: Lanes> Neg for Pair<L> {
+    type Output = Pair<L>;
     #[inline(always)]
-    fn neg(self) -> X2 {
-        X2(-self.0, -self.1)
+    fn neg(self) -> Pair<L> {
+        Pair(-self.0, -self.1)
     }
 }
 
-macro_rules! x2_methods {
+macro_rules! pair_methods {
     ($($m:ident($($a:ident),*)),* $(,)?) => {$(
         #[inline(always)]
         fn $m(self $(, $a: Self)*) -> Self {
-            X2(Lanes::$m(self.0 $(, $a.0)*), Lanes::$m(self.1 $(, $a.1)*))
+            Pair(Lanes::$m(self.0 $(, $a.0)*), Lanes::$m(self.1 $(, $a.1)*))
         }
     )*};
 }
 
-impl Lanes for X2 {
+impl<L: Lanes> Lanes for Pair<L> {
     #[inline(always)]
     fn splat(x: f32) -> Self {
-        X2(f32x8::splat(x), f32x8::splat(x))
+        Pair(L::splat(x), L::splat(x))
     }
-    x2_methods!(
+    pair_methods!(
         mul_add(a, b),
         mul_neg_add(a, b),
         fast_max(o),
@@ -182,10 +199,26 @@ impl Lanes for X2 {
     fn exponent_mantissa(self) -> (Self, Self) {
         let (e0, m0) = self.0.exponent_mantissa();
         let (e1, m1) = self.1.exponent_mantissa();
-        (X2(e0, e1), X2(m0, m1))
+        (Pair(e0, e1), Pair(m0, m1))
     }
     #[inline(always)]
     fn two_to_the(shifted: Self) -> Self {
-        X2(f32x8::two_to_the(shifted.0), f32x8::two_to_the(shifted.1))
+        Pair(L::two_to_the(shifted.0), L::two_to_the(shifted.1))
+    }
+    const BATCHES: usize = 2 * L::BATCHES;
+    #[inline(always)]
+    fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
+        Pair(
+            L::from_batches(&get),
+            L::from_batches(|k| get(k + L::BATCHES)),
+        )
+    }
+    #[inline(always)]
+    fn batch(self, k: usize) -> f32x8 {
+        if k < L::BATCHES {
+            self.0.batch(k)
+        } else {
+            self.1.batch(k - L::BATCHES)
+        }
     }
 }
