@@ -1374,6 +1374,9 @@ pub struct Report {
     /// `None` when everything agreed; else why not: the first value outside the
     /// tolerance, or a length, stream or state problem.
     pub failure: Option<String>,
+    /// Outputs the state produces that were not given, when the comparison allows that
+    /// ([`compare_shade_output`]); [`compare_colors`] requires them all.
+    pub not_compared: Vec<ColorOutput>,
 }
 
 impl Report {
@@ -1403,6 +1406,10 @@ impl fmt::Display for Report {
             }
             writeln!(f)?;
         }
+        if !self.not_compared.is_empty() {
+            let names: Vec<&str> = self.not_compared.iter().map(|o| o.name()).collect();
+            writeln!(f, "  not compared (absent): {}", names.join(", "))?;
+        }
         Ok(())
     }
 }
@@ -1420,6 +1427,17 @@ pub fn compare_colors(
     points: &AosPoints<'_>,
     outputs: &[(ColorOutput, &[Vec4])],
 ) -> Report {
+    compare_streams(state, points, outputs, true)
+}
+
+/// [`compare_colors`], optionally accepting that some of the state's outputs are missing
+/// (they are listed in [`Report::not_compared`]).
+fn compare_streams(
+    state: &LightingState,
+    points: &AosPoints<'_>,
+    outputs: &[(ColorOutput, &[Vec4])],
+    require_all: bool,
+) -> Report {
     let mut report = Report {
         streams: outputs
             .iter()
@@ -1433,15 +1451,17 @@ pub fn compare_colors(
         at_step: 0,
         failures: 0,
         failure: None,
+        not_compared: Vec::new(),
     };
     if let Err(e) = state.validate() {
         report.failure = Some(VerifyError::InvalidState(e).to_string());
         return report;
     }
-    if let Some(missing) = required_streams(state)
+    report.not_compared = required_streams(state)
         .into_iter()
-        .find(|r| !outputs.iter().any(|(o, _)| o == r))
-    {
+        .filter(|r| !outputs.iter().any(|(o, _)| o == r))
+        .collect();
+    if let (true, Some(missing)) = (require_all, report.not_compared.first()) {
         report.failure = Some(format!(
             "missing output {}, which this state produces",
             missing.name()
@@ -1496,7 +1516,9 @@ pub fn compare_colors(
 }
 
 /// [`compare_colors`] for a scene file and another implementation's output file (feature
-/// `serde`): the streams present in `other` are compared.
+/// `serde`): the streams present in `other` are compared, and the others the state produces
+/// are listed in [`Report::not_compared`] (an implementation may only be able to read back
+/// the front color sum).
 #[cfg(feature = "serde")]
 pub fn compare_shade_output(
     scene: &crate::scene::Scene,
@@ -1522,7 +1544,7 @@ pub fn compare_shade_output(
     .collect();
     let outputs: Vec<(ColorOutput, &[Vec4])> =
         streams.iter().map(|(o, s)| (*o, s.as_slice())).collect();
-    compare_colors(
+    compare_streams(
         &scene.state,
         &AosPoints {
             position: &position,
@@ -1530,6 +1552,7 @@ pub fn compare_shade_output(
             color: Some(&color),
         },
         &outputs,
+        false,
     )
 }
 
