@@ -230,17 +230,22 @@ impl PointSource for [Vertex] {
             normal: PAD_NORMAL.to_array(),
         };
         let v = gather(self, start, count, pad);
-        let lane = |f: fn(&Vertex) -> f32| f32x8::new(v.map(|v| f(&v)));
+        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose: row k
+        // of the result is component k of the 8 vertices.
+        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
+            let (p, n) = (v.position, v.normal);
+            f32x8::new([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
+        }));
         PointBatch::new(
             Vec3x8 {
-                x: lane(|v| v.position[0]),
-                y: lane(|v| v.position[1]),
-                z: lane(|v| v.position[2]),
+                x: px,
+                y: py,
+                z: pz,
             },
             Vec3x8 {
-                x: lane(|v| v.normal[0]),
-                y: lane(|v| v.normal[1]),
-                z: lane(|v| v.normal[2]),
+                x: nx,
+                y: ny,
+                z: nz,
             },
         )
     }
@@ -386,8 +391,12 @@ impl ColorTarget for [Vec4] {
 
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        for (i, out) in self[start..start + count].iter_mut().enumerate() {
-            *out = c.lane(i);
+        // An 8 x 8 transpose (shuffles, with AVX) puts lane i's (r, g, b, a) at the start of
+        // row i; the upper half of each row is a copy that is never read.
+        let rows = f32x8::transpose([c.r, c.g, c.b, c.a, c.r, c.g, c.b, c.a]);
+        for (out, row) in self[start..start + count].iter_mut().zip(rows) {
+            let row = row.as_array();
+            *out = Vec4::new(row[0], row[1], row[2], row[3]);
         }
     }
 }
@@ -518,10 +527,7 @@ impl Shader {
             for (k, b) in batches.iter_mut().enumerate() {
                 *b = points.load(start + k * LANES, LANES);
             }
-            let colors = self.shade_group::<Group, GROUP>(&batches);
-            for (k, c) in colors.iter().enumerate() {
-                out.store(start + k * LANES, LANES, c);
-            }
+            self.shade_group::<Group>(&batches, |k, c| out.store(start + k * LANES, LANES, &c));
             start += GROUP * LANES;
         }
         while start < n {

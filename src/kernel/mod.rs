@@ -548,18 +548,21 @@ impl Shader {
     /// Lights 8 points at once.
     #[inline]
     pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
-        let [colors] = self.shade_group::<f32x8, 1>(core::slice::from_ref(batch));
+        let mut colors = BatchColors::default();
+        self.shade_group::<f32x8>(core::slice::from_ref(batch), |_, c| colors = c);
         colors
     }
 
-    /// Lights `N` batches in one pass of the kernel with `L` holding all of them
-    /// (`L::BATCHES == N`), interleaving their dependency chains (see `kernel::simd`); each
-    /// result is bit-for-bit what [`Shader::shade_batch`] gives.
-    #[inline]
-    pub(crate) fn shade_group<L: Lanes, const N: usize>(
+    /// Lights `L::BATCHES` batches in one pass of the kernel, interleaving their dependency
+    /// chains (see `kernel::simd`), and hands batch k's colors to `emit(k, colors)`; each is
+    /// bit-for-bit what [`Shader::shade_batch`] gives. Inlined into each driver, so the
+    /// colors an output does not read are never stored.
+    #[inline(always)]
+    pub(crate) fn shade_group<L: Lanes>(
         &self,
         batches: &[PointBatch],
-    ) -> [BatchColors; N] {
+        mut emit: impl FnMut(usize, BatchColors),
+    ) {
         let p = Points::<L>::from_batches(batches);
         let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
             (2, true) => self.accumulate::<_, 2, true>(&p),
@@ -568,14 +571,19 @@ impl Shader {
             (_, false) => self.accumulate::<_, 1, false>(&p),
         };
         let two_sided = self.faces.len() == 2;
-        let mut out = [BatchColors::default(); N];
-        for (k, colors) in out.iter_mut().enumerate() {
-            colors.front = front.batch(k);
-            if two_sided {
-                colors.back = back.batch(k);
-            }
+        for k in 0..L::BATCHES {
+            emit(
+                k,
+                BatchColors {
+                    front: front.batch(k),
+                    back: if two_sided {
+                        back.batch(k)
+                    } else {
+                        FaceColorsX8::default()
+                    },
+                },
+            );
         }
-        out
     }
 
     /// The per-term breakdown of [`Shader::shade_batch`], lane by lane, computed by the same
