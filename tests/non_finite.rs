@@ -18,6 +18,9 @@
 //! (`checks::magnitude_bound`); the two ignored tests at the end show finite input giving
 //! NaN there today.
 
+// The shared checks (tests/fuzz_checks) include the scene loader's checks.
+#![cfg(feature = "serde")]
+
 #[path = "fuzz_checks/mod.rs"]
 #[allow(dead_code)]
 mod checks;
