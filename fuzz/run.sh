@@ -40,7 +40,9 @@ for target in "${targets[@]}"; do
     else
         failed+=("$target")
         echo "FINDING in $target:"
-        grep -E -A 12 "panicked at|ERROR: (libFuzzer|AddressSanitizer)" "$work/$target.log" | head -n 40 || true
+        # The panic message (the check names the property and the decoded input), or the
+        # sanitizer's report.
+        grep -E -A 8 "panicked at|ERROR: AddressSanitizer" "$work/$target.log" | head -n 40 || true
         grep -E "Test unit written to|artifact_prefix" "$work/$target.log" || tail -n 20 "$work/$target.log"
     fi
 done
