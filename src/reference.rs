@@ -4,7 +4,7 @@
 //! `f32` with glam, written to be read next to the specification rather than to be fast.
 //! It shares no math with the SIMD kernel, so that testing one against the other proves
 //! something. [`terms`] returns every term of the equation separately ([`Terms`]);
-//! [`shade`] is exactly [`Terms::colors`] of those terms.
+//! [`shade`] is exactly [`Terms::colors`] of those terms (for finite input).
 //!
 //! For a point at eye-space position V with normal n, each face computes
 //!
@@ -34,10 +34,21 @@
 //!   the zero vector. So a point exactly at a light has VP = 0 (ambient only, and
 //!   h = VP_e for the halfway vector), and finite input never yields NaN.
 //! - **Distances saturate**: d and d² enter the attenuation clamped to `f32::MAX`, and the
-//!   attenuation denominator is clamped below at `f32::MIN_POSITIVE`, so a point at a light
-//!   with k0 = 0 gets a large finite attenuation instead of an infinity.
-//! - **Powers saturate**: (n⊙ĥ)^shininess, which can exceed 1 for a non-unit normal, is
-//!   clamped to `f32::MAX` rather than overflowing to infinity.
+//!   attenuation denominator is clamped below at 1 / [`FACTOR_LIMIT`], so a point at a
+//!   light with k0 = 0 gets the large finite attenuation 2⁴⁰ instead of an infinity.
+//! - **Factors saturate at [`FACTOR_LIMIT`]** (2⁴⁰ ≈ 1.1e12): the attenuation (above),
+//!   n⊙VP and the specular power (n⊙ĥ)^shininess (which exceed 1 for a non-unit normal),
+//!   and every color product (material × light, material ambient × scene ambient, to
+//!   ±2⁴⁰). So each term is below 2¹²⁰ in magnitude and finite, no sum can be
+//!   ∞ − ∞, and finite input always gives finite colors: without clamping, a sum that
+//!   overflows saturates at ±`f32::MAX`. No realistic scene comes near these limits (a
+//!   normal 1.2 long raised to shininess 128 gives 1.3e10). Below them, a factor smaller
+//!   than `f32::MIN_POSITIVE` may be flushed to zero by a SIMD implementation; times the
+//!   other factors' limits that changes a term by less than 1e-14.
+//! - **Non-finite input gives NaN**: a point whose position or normal (or, with color
+//!   material, color) holds a NaN or an infinity gets NaN in every channel of every color
+//!   [`shade`] returns, clamped or not (its [`terms`] are unspecified). In the slice
+//!   drivers' 8-bit output a NaN channel is 0. Other points are never affected.
 //! - **Normals are used as given** unless `normalize` (GL_NORMALIZE) is set: a non-unit
 //!   normal scales diffuse by |n| and specular by |n|^shininess.
 //! - **Attenuation and spot scale the per-light ambient too**; emission and scene ambient
@@ -82,13 +93,14 @@ pub struct Shaded {
 /// color is its `base` plus the sum of these, then clamped.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightTerms {
-    /// att_i: 1 / (k0 + k1 d + k2 d²) for a positional light, 1 for a directional one.
+    /// att_i: 1 / (k0 + k1 d + k2 d²) for a positional light (at most [`FACTOR_LIMIT`]), 1
+    /// for a directional one.
     pub attenuation: f32,
     /// spot_i: 1 with cutoff 180, else max(t, 0)^exponent inside the cone and 0 outside.
     pub spot: f32,
     /// f_i: 1 when n.VP > 0, else 0.
     pub specular_gate: f32,
-    /// n⊙VP = max(n.VP, 0).
+    /// n⊙VP = max(n.VP, 0), saturated at [`FACTOR_LIMIT`].
     pub n_dot_vp: f32,
     /// n⊙ĥ = max(n.ĥ, 0).
     pub n_dot_h: f32,
@@ -96,7 +108,7 @@ pub struct LightTerms {
     pub ambient: Vec3,
     /// att·spot·(n⊙VP)·d_cm·d_cli.
     pub diffuse: Vec3,
-    /// att·spot·f_i·(n⊙ĥ)^s_rm·s_cm·s_cli.
+    /// att·spot·f_i·(n⊙ĥ)^s_rm·s_cm·s_cli, the power saturated at [`FACTOR_LIMIT`].
     pub specular: Vec3,
     /// n.VP before clamping: where it is near 0 the f_i gate is a step function.
     pub n_dot_vp_signed: f32,
@@ -146,14 +158,17 @@ impl FaceTerms {
         }
         let mut primary = primary.extend(self.alpha);
         let mut secondary = secondary.extend(0.0);
-        if clamp_vertex_color {
-            primary = primary.clamp(Vec4::ZERO, Vec4::ONE);
-            secondary = secondary.clamp(Vec4::ZERO, Vec4::ONE);
-        }
-        let mut color = (primary.xyz() + secondary.xyz()).extend(primary.w);
-        if clamp_vertex_color {
-            color = color.clamp(Vec4::ZERO, Vec4::ONE);
-        }
+        // Unclamped sums saturate rather than overflow (see the module docs).
+        let limit = |c: Vec4| {
+            if clamp_vertex_color {
+                c.clamp(Vec4::ZERO, Vec4::ONE)
+            } else {
+                saturate_sum(c)
+            }
+        };
+        primary = limit(primary);
+        secondary = limit(secondary);
+        let color = limit((primary.xyz() + secondary.xyz()).extend(primary.w));
         FaceColors {
             primary,
             secondary,
@@ -176,6 +191,21 @@ impl Terms {
 /// OpenGL's initial current color, used for color material when a point has no color.
 pub const DEFAULT_COLOR: Vec4 = Vec4::ONE;
 
+/// Where the equation's factors saturate (see the module docs): 2⁴⁰ ≈ 1.1e12. The
+/// attenuation, n⊙VP and the specular power never exceed it, nor a color product its
+/// magnitude, so every term stays below 2¹²⁰ and finite.
+pub const FACTOR_LIMIT: f32 = 1_099_511_627_776.0;
+
+/// A color product saturated to ±[`FACTOR_LIMIT`] (it may have overflowed to ±∞).
+pub(crate) fn saturate_product(c: Vec3) -> Vec3 {
+    c.clamp(Vec3::splat(-FACTOR_LIMIT), Vec3::splat(FACTOR_LIMIT))
+}
+
+/// A final, unclamped sum saturated to ±`f32::MAX` (it may have overflowed to ±∞).
+fn saturate_sum(c: Vec4) -> Vec4 {
+    c.clamp(Vec4::splat(f32::MIN), Vec4::splat(f32::MAX))
+}
+
 /// Lights one point (eye-space `position` and `normal`) with `state`.
 ///
 /// The state is taken as valid ([`LightingState::validate`]); an invalid one gives
@@ -187,10 +217,23 @@ pub fn shade(state: &LightingState, position: Vec3, normal: Vec3) -> Shaded {
 
 /// Like [`shade`], with the point's current color for `GL_COLOR_MATERIAL`.
 pub fn shade_colored(state: &LightingState, position: Vec3, normal: Vec3, color: Vec4) -> Shaded {
+    let color_matters = state.color_material.is_some();
+    if !(position.is_finite() && normal.is_finite() && (color.is_finite() || !color_matters)) {
+        let nan = FaceColors {
+            primary: Vec4::NAN,
+            secondary: Vec4::NAN,
+            color: Vec4::NAN,
+        };
+        return Shaded {
+            front: nan,
+            back: state.light_model.two_side.then_some(nan),
+        };
+    }
     terms_colored(state, position, normal, color).colors()
 }
 
-/// The per-term breakdown of [`shade`].
+/// The per-term breakdown of [`shade`] (for finite input: a point with a non-finite position,
+/// normal or tracked color has unspecified terms).
 pub fn terms(state: &LightingState, position: Vec3, normal: Vec3) -> Terms {
     terms_colored(state, position, normal, DEFAULT_COLOR)
 }
@@ -224,7 +267,8 @@ pub fn terms_colored(state: &LightingState, position: Vec3, normal: Vec3, color:
 
 fn face_terms(state: &LightingState, m: &Material, v: Vec3, n: Vec3) -> FaceTerms {
     FaceTerms {
-        base: m.emission.xyz() + m.ambient.xyz() * state.light_model.ambient.xyz(),
+        base: m.emission.xyz()
+            + saturate_product(m.ambient.xyz() * state.light_model.ambient.xyz()),
         alpha: m.diffuse.w,
         lights: state
             .lights
@@ -246,7 +290,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
             + light.quadratic_attenuation * d2.min(f32::MAX);
         (
             normalize_or_zero(to_light),
-            1.0 / denominator.max(f32::MIN_POSITIVE),
+            1.0 / denominator.max(1.0 / FACTOR_LIMIT),
         )
     } else {
         (normalize_or_zero(light.position.xyz()), 1.0)
@@ -266,7 +310,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
     };
 
     let n_dot_vp_signed = n.dot(vp);
-    let n_dot_vp = n_dot_vp_signed.max(0.0);
+    let n_dot_vp = n_dot_vp_signed.clamp(0.0, FACTOR_LIMIT);
     let specular_gate = if n_dot_vp_signed > 0.0 { 1.0 } else { 0.0 };
 
     let toward_eye = if state.light_model.local_viewer {
@@ -277,7 +321,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
     let h = vp + toward_eye;
     let n_dot_h = n.dot(normalize_or_zero(h)).max(0.0);
     let specular_coefficient = if specular_gate > 0.0 {
-        n_dot_h.powf(m.shininess).min(f32::MAX)
+        n_dot_h.powf(m.shininess).min(FACTOR_LIMIT)
     } else {
         0.0
     };
@@ -289,9 +333,10 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
         specular_gate,
         n_dot_vp,
         n_dot_h,
-        ambient: scale * (m.ambient.xyz() * light.ambient.xyz()),
-        diffuse: (scale * n_dot_vp) * (m.diffuse.xyz() * light.diffuse.xyz()),
-        specular: (scale * specular_coefficient) * (m.specular.xyz() * light.specular.xyz()),
+        ambient: scale * saturate_product(m.ambient.xyz() * light.ambient.xyz()),
+        diffuse: (scale * n_dot_vp) * saturate_product(m.diffuse.xyz() * light.diffuse.xyz()),
+        specular: (scale * specular_coefficient)
+            * saturate_product(m.specular.xyz() * light.specular.xyz()),
         n_dot_vp_signed,
         spot_cone_margin,
         half_length: h.length(),

@@ -1,15 +1,15 @@
 //! Prepared state: [`Shader::new`] validates a [`LightingState`] and precomputes, once,
 //! everything that depends only on state, as Mesa's TnL does on a state change.
 //!
-//! Per light and face: the material × light color products. Per face: emission + material
-//! ambient × scene ambient, and the shininess. Per light: its position divided by w, its kind
-//! (directional or positional), its attenuation (a constant when the linear and quadratic
-//! factors are zero), its normalized spot direction and cos(cutoff), and for a directional
-//! light the constant VP, spot factor and, with an infinite viewer, the constant halfway
-//! vector. The kernel (`kernel`) then does only per-point work.
+//! Per light and face: the material × light color products (saturated at ±`FACTOR_LIMIT`,
+//! as the reference's are). Per face: emission + material ambient × scene ambient, and the
+//! shininess. Per light: its position divided by w, its kind (directional or positional),
+//! its attenuation (a constant when the linear and quadratic factors are zero), its
+//! normalized spot direction and cos(cutoff), and for a directional light the constant VP,
+//! spot factor and, with an infinite viewer, the constant halfway vector. The kernel (`kernel`) then does only per-point work.
 
 use crate::kernel::math::Exponent;
-use crate::reference::{cos_cutoff, normalize_or_zero};
+use crate::reference::{FACTOR_LIMIT, cos_cutoff, normalize_or_zero, saturate_product};
 use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
 use glam::{Vec3, Vec4Swizzles};
 
@@ -129,10 +129,11 @@ impl Shader {
                 material,
                 tracks,
                 tracked,
-                base: material.emission.xyz() + material.ambient.xyz() * scene_ambient,
+                base: material.emission.xyz()
+                    + saturate_product(material.ambient.xyz() * scene_ambient),
                 emission: material.emission.xyz(),
                 scene_ambient,
-                ambient_times_scene: material.ambient.xyz() * scene_ambient,
+                ambient_times_scene: saturate_product(material.ambient.xyz() * scene_ambient),
                 shininess: Exponent::new(material.shininess),
             }
         };
@@ -148,9 +149,9 @@ impl Shader {
                 let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
                 let product = |m: &Material| {
                     [
-                        m.ambient.xyz() * color[0],
-                        m.diffuse.xyz() * color[1],
-                        m.specular.xyz() * color[2],
+                        saturate_product(m.ambient.xyz() * color[0]),
+                        saturate_product(m.diffuse.xyz() * color[1]),
+                        saturate_product(m.specular.xyz() * color[2]),
                     ]
                 };
                 let cone = l.is_spot().then(|| Cone {
@@ -186,7 +187,7 @@ impl Shader {
                     let attenuation = if l.linear_attenuation == 0.0
                         && l.quadratic_attenuation == 0.0
                     {
-                        Attenuation::Constant(1.0 / l.constant_attenuation.max(f32::MIN_POSITIVE))
+                        Attenuation::Constant(1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT))
                     } else {
                         Attenuation::Distance {
                             k0: l.constant_attenuation,

@@ -97,7 +97,9 @@
 //! infinity, and NaN never agrees with anything.
 
 use crate::drivers::{AosPoints, ColorOutput, PointSource};
-use crate::reference::{self, FaceColors, FaceTerms, LightTerms, Terms};
+use crate::reference::{
+    self, FACTOR_LIMIT, FaceColors, FaceTerms, LightTerms, Terms, saturate_product,
+};
 use crate::state::{Face, Light, LightingState, Material, StateError};
 use core::fmt;
 use glam::{Vec3, Vec4, Vec4Swizzles};
@@ -591,6 +593,14 @@ impl Range {
         }
     }
 
+    /// Both ends saturated at [`FACTOR_LIMIT`], as the reference's factors are.
+    fn saturate(self) -> Self {
+        Self {
+            lo: self.lo.min(FACTOR_LIMIT),
+            hi: self.hi.min(FACTOR_LIMIT),
+        }
+    }
+
     fn add(self, o: Range) -> Self {
         Self {
             lo: self.lo + o.lo,
@@ -699,7 +709,8 @@ impl PointContext {
                 0.0
             }
         } else {
-            n.length()
+            // In f64: |n|² in f32 underflows below |n| ~ 1e-19 and overflows above ~1.8e19.
+            n.as_dvec3().length() as f32
         };
         Self {
             normal_length,
@@ -800,9 +811,9 @@ fn halfway_error(half_length: f32, k: f32) -> f32 {
 fn products(fc: &FaceContext, light: &Light) -> [Vec3; 3] {
     let m = &fc.material;
     [
-        m.ambient.xyz() * light.ambient.xyz(),
-        m.diffuse.xyz() * light.diffuse.xyz(),
-        m.specular.xyz() * light.specular.xyz(),
+        saturate_product(m.ambient.xyz() * light.ambient.xyz()),
+        saturate_product(m.diffuse.xyz() * light.diffuse.xyz()),
+        saturate_product(m.specular.xyz() * light.specular.xyz()),
     ]
 }
 
@@ -893,7 +904,10 @@ impl LightRanges {
                 .hull(Range::exact(r.spot))
         };
         let n_dot_vp_signed = Range::around(r.n_dot_vp_signed, mul0(n, UNIT_VECTOR_ERROR));
-        let n_dot_vp = n_dot_vp_signed.max0().hull(Range::exact(r.n_dot_vp));
+        let n_dot_vp = n_dot_vp_signed
+            .max0()
+            .saturate()
+            .hull(Range::exact(r.n_dot_vp));
         // ĥ is uncertain by UNIT_VECTOR_ERROR (its own normalization) plus the error of the
         // per-point unit vectors in h, turned by up to 1/|h|.
         let halfway = halfway_error(r.half_length, lc.halfway_vectors);
@@ -906,7 +920,7 @@ impl LightRanges {
         } else if shininess == 0.0 {
             Range::exact(1.0)
         } else {
-            n_dot_h.pow(shininess)
+            n_dot_h.pow(shininess).saturate()
         };
         let attenuation = Range::exact(r.attenuation);
         let scale = attenuation.mul(spot);

@@ -1151,9 +1151,9 @@ fn point_at_a_positional_light_gets_only_ambient() {
 
 #[test]
 fn point_at_a_light_with_k0_zero_is_finite() {
-    // k0 = 0, k1 = 1 and d = 0: the denominator 0 is clamped to f32::MIN_POSITIVE = 2^-126,
-    // so att = 2^126 = 8.507059e37, finite. Ambient: 2^126 * 0.5 * 1 = 2^125, clamped to 1;
-    // unclamped it stays 2^125 = 4.2535296e37.
+    // k0 = 0, k1 = 1 and d = 0: the denominator 0 is clamped to 1 / FACTOR_LIMIT = 2^-40,
+    // so att = 2^40 = 1.0995116e12, finite. Ambient: 2^40 * 0.5 * 1 = 2^39, clamped to 1;
+    // unclamped it stays 2^39 = 5.497558e11.
     let v = Vec3::new(1.0, 2.0, -3.0);
     let mut state = dark_with([Light {
         ambient: gray(1.0),
@@ -1164,12 +1164,12 @@ fn point_at_a_light_with_k0_zero_is_finite() {
     state.material.ambient = gray(0.5);
     check(&state, v, Vec3::Z, gray(1.0), EXACT);
     state.clamp_vertex_color = false;
-    check(&state, v, Vec3::Z, gray(2f32.powi(125)), TOL);
+    check(&state, v, Vec3::Z, gray(2f32.powi(39)), TOL);
     for (path, terms) in terms_paths(&state, v, Vec3::Z, WHITE) {
         close(
             &format!("{path} attenuation"),
             terms.front.lights[0].attenuation,
-            2f32.powi(126),
+            2f32.powi(40),
             TOL,
         );
     }

@@ -1,22 +1,20 @@
 //! Non-finite input and extreme magnitudes, on both paths.
 //!
-//! **Non-finite lanes.** A lane whose position or normal (or, with `GL_COLOR_MATERIAL`,
-//! color) holds NaN or an infinity must (a) get the same class of result on both paths,
-//! channel by channel (NaN, infinite or finite), and (b) leave the other seven lanes of its
-//! batch bitwise as they are when it holds an ordinary point instead. What such a lane gets
-//! today: mostly a finite color, because the zero-vector rule turns a non-finite VP, VP_e
-//! or normalized normal into the zero vector and `max(NaN, 0)` is 0 on both paths; an
-//! infinite normal component without `GL_NORMALIZE` gives ±infinity. The proposed decision
-//! (`proposed_a_non_finite_lane_is_nan_in_every_output`, ignored until the library
-//! implements it) is NaN in every channel of every output of that lane, clamped or not.
+//! **Non-finite lanes** (the decided behaviour, in the reference module's docs). A lane
+//! whose position or normal (or, with `GL_COLOR_MATERIAL`, color) holds NaN or an infinity
+//! is NaN in every channel of every output, clamped or not, on both paths; and it leaves
+//! the other seven lanes of its batch bitwise as they are when it holds an ordinary point
+//! instead. NaN is what IEEE arithmetic gives for such input and what a GPU outputs; it
+//! costs the kernel one input mask per batch and one select per output channel, no work
+//! per light.
 //!
 //! **Magnitudes.** |P - V|² overflows f32 at |P - V| ≈ 1.8e19: beyond it a positional light
 //! no longer reaches the point (VP = 0, only its attenuated ambient remains), on both paths
 //! alike; below that and up to `f32::MAX` every finite position gives finite colors that
-//! agree under the `verify` rules. Normals without `GL_NORMALIZE` scale specular by
-//! |n|^shininess, which overflows f32 once |n|^s · att · color > `f32::MAX`
-//! (`checks::magnitude_bound`); the two ignored tests at the end show finite input giving
-//! NaN there today.
+//! agree under the `verify` rules. Normals without `GL_NORMALIZE` scale diffuse by |n| and
+//! specular by |n|^shininess; the attenuation, n⊙VP, the power and the color products
+//! saturate at `FACTOR_LIMIT` (2⁴⁰) and unclamped sums at ±`f32::MAX`, so finite input
+//! always gives finite colors (the tests at the end).
 
 // The shared checks (tests/fuzz_checks) include the scene loader's checks.
 #![cfg(feature = "serde")]
@@ -29,7 +27,9 @@ use checks::{ORDINARY, batch_of, lane_colors, reference_colors, same_color};
 use gl_lighting::verify::{self, Point};
 use gl_lighting::{
     AosPoints, ColorControl, ColorMaterial, ColorOutput, Light, LightingState, Outputs, PointBatch,
-    Shader, Vec3x8, reference,
+    Shader, Vec3x8,
+    reference::{self, FACTOR_LIMIT},
+    rgba8,
 };
 use glam::{Vec3, Vec4};
 
@@ -138,14 +138,6 @@ fn a_non_finite_lane_gets_the_same_class_of_colors_on_both_paths() {
     for (state_name, state) in states() {
         let shader = Shader::new(&state).expect("a valid state");
         for (component, value) in corruptions() {
-            // The known kernel bug: a non-finite position makes the kernel's VP_e (local
-            // viewer) NaN instead of the reference's zero vector, so its specular differs.
-            if checks::known::KERNEL_NORMALIZE_INFINITE
-                && component < 3
-                && state.light_model.local_viewer
-            {
-                continue;
-            }
             for lane in 0..8 {
                 let mut points = ordinary_points();
                 points[lane] = corrupt(points[lane], component, value);
@@ -164,13 +156,8 @@ fn a_non_finite_lane_gets_the_same_class_of_colors_on_both_paths() {
             }
         }
     }
-    // 4 states x 30 corruptions x 8 lanes, less the 2 x 9 x 8 skipped for the known bug.
-    let skipped = if checks::known::KERNEL_NORMALIZE_INFINITE {
-        2 * 9 * 8
-    } else {
-        0
-    };
-    assert_eq!(checked, 4 * 30 * 8 - skipped);
+    // 4 states x 30 corruptions x 8 lanes.
+    assert_eq!(checked, 4 * 30 * 8);
 }
 
 #[test]
@@ -248,40 +235,73 @@ fn a_non_finite_point_leaves_the_other_points_of_a_slice_unchanged() {
     }
 }
 
-/// The proposed decision: a lane with a non-finite position or normal (or color, with color
-/// material) is NaN in every channel of every output, on both paths, clamped or not. NaN is
-/// what IEEE arithmetic gives for such input and what a GPU would output, and it is cheap:
-/// one input mask per batch and one blend per output, no work per light. Today's results
-/// are mostly finite colors that depend on `max(NaN, 0)` returning 0, which `wide` does not
-/// promise on every backend.
+/// The decision: a lane with a non-finite position or normal (or color, with color
+/// material) is NaN in every channel of every output, on both paths, clamped or not, in
+/// every lane of the batch.
 #[test]
-#[ignore = "proposed behaviour, not implemented: see the module docs"]
-fn proposed_a_non_finite_lane_is_nan_in_every_output() {
+fn a_non_finite_lane_is_nan_in_every_output() {
+    let mut checked = 0;
     for (state_name, state) in states() {
         let shader = Shader::new(&state).expect("a valid state");
+        let clean = shader.shade_batch(&batch_of(&ordinary_points()));
         for (component, value) in corruptions() {
-            if component >= 6 && state.color_material.is_none() {
-                continue;
-            }
-            let mut points = ordinary_points();
-            points[3] = corrupt(points[3], component, value);
-            let p = points[3];
-            let kernel = lane_colors(&shader.shade_batch(&batch_of(&points)), 3);
-            let reference = reference_colors(&reference::shade_colored(
-                &state, p.position, p.normal, p.color,
-            ));
-            let two_side = state.light_model.two_side;
-            for (path, colors) in [("kernel", kernel), ("reference", reference)] {
-                // Without two-sided lighting the back outputs stay zero.
-                let outputs = if two_side { &colors[..] } else { &colors[..3] };
-                assert!(
-                    outputs.iter().all(|c| c.is_nan_mask().all()),
-                    "{state_name}, {} = {value}: {path} {colors:?}",
-                    name(component)
-                );
+            for lane in 0..8 {
+                let mut points = ordinary_points();
+                points[lane] = corrupt(points[lane], component, value);
+                let p = points[lane];
+                let colors = shader.shade_batch(&batch_of(&points));
+                let kernel = lane_colors(&colors, lane);
+                if component >= 6 && state.color_material.is_none() {
+                    // Without color material the point's color is not an input at all.
+                    assert!(
+                        kernel
+                            .iter()
+                            .zip(&lane_colors(&clean, lane))
+                            .all(|(a, b)| same_color(*a, *b)),
+                        "{state_name}: an unused color changed the lane"
+                    );
+                    continue;
+                }
+                let reference = reference_colors(&reference::shade_colored(
+                    &state, p.position, p.normal, p.color,
+                ));
+                let two_side = state.light_model.two_side;
+                for (path, colors) in [("kernel", kernel), ("reference", reference)] {
+                    // Without two-sided lighting the back outputs stay zero.
+                    let outputs = if two_side { &colors[..] } else { &colors[..3] };
+                    assert!(
+                        outputs.iter().all(|c| c.is_nan_mask().all()),
+                        "{state_name}, {} = {value}, lane {lane}: {path} {colors:?}",
+                        name(component)
+                    );
+                }
+                // In 8 bits a NaN channel is 0, on both paths.
+                assert_eq!(rgba8(kernel[0]), [0; 4]);
+                let mut bytes = [[9u8; 4]; 8];
+                let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
+                let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
+                let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
+                let source = AosPoints {
+                    position: &position,
+                    normal: &normal,
+                    color: Some(&color),
+                };
+                shader
+                    .shade(&source, bytes.as_mut_slice())
+                    .expect("equal lengths");
+                assert_eq!(bytes[lane], [0; 4], "{state_name}: RGBA8 of a NaN lane");
+                checked += 1;
             }
         }
     }
+    // 18 position or normal corruptions x 8 lanes per state, plus the 12 color ones for the
+    // states with color material.
+    let with_colors = states()
+        .iter()
+        .filter(|(_, s)| s.color_material.is_some())
+        .count();
+    assert!(with_colors > 0);
+    assert_eq!(checked, (4 * 18 + with_colors * 12) * 8);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -435,15 +455,18 @@ fn finite_normals_inside_the_overflow_domain_give_finite_colors() {
     }
 }
 
-/// Finite input, NaN output today: one light at (0, 0, 1) with k0 = 0.5 (att = 2), a point
-/// at the origin with normal (0, 0, 3e38), unclamped. The diffuse coefficient
-/// att·(n·VP) = 2 · 3e38 overflows to infinity, and infinity times the material's zero blue
-/// diffuse is NaN; the red and green channels are +infinity. Both paths agree. Making every
-/// finite input give finite output needs the coefficients (att·spot·(n⊙VP),
-/// att·spot·f·(n⊙ĥ)^s) saturated at `f32::MAX` before they multiply the color products,
-/// and each accumulated sum saturated at ±`f32::MAX`, in the reference and the kernel.
+/// Relative agreement for the hand-computed values below (both paths are exact or within
+/// a few ulps here).
+fn close(got: Vec4, want: Vec4) -> bool {
+    (got - want).abs().cmple(want.abs() * 1e-6).all()
+}
+
+/// A coefficient that would overflow: one light at (0, 0, 1) with k0 = 0.5 (att = 2), a
+/// point at the origin with normal (0, 0, 3e38), unclamped. n·VP = 3e38 saturates at
+/// 2⁴⁰, so the diffuse coefficient is 2·2⁴⁰ = 2⁴¹ and red = green =
+/// 0.2·0.2 + 2⁴¹·0.8 = 1.759e12; blue, whose diffuse product is 0, stays 0.04. (Before the
+/// saturation rules, 2·3e38 overflowed and ∞·0 made blue NaN.)
 #[test]
-#[ignore = "library: finite input can overflow to NaN (see the doc comment)"]
 fn finite_input_gives_finite_output_even_when_a_coefficient_overflows() {
     let light = Light {
         position: Vec4::new(0.0, 0.0, 1.0, 1.0),
@@ -455,18 +478,19 @@ fn finite_input_gives_finite_output_even_when_a_coefficient_overflows() {
     state.material.diffuse = Vec4::new(0.8, 0.8, 0.0, 1.0);
     let shader = Shader::new(&state).expect("a valid state");
     let (kernel, reference) = front_color(&shader, Vec3::ZERO, Vec3::new(0.0, 0.0, 3e38));
+    let lit = 0.04 + 2f32.powi(41) * 0.8;
+    let want = Vec4::new(lit, lit, 0.04, 1.0);
     assert!(
-        kernel.is_finite() && reference.is_finite(),
-        "kernel {kernel}, reference {reference}"
+        close(kernel, want) && close(reference, want),
+        "kernel {kernel}, reference {reference}, want {want}"
     );
 }
 
-/// Finite input, NaN output today, from the sum: two white directional lights from +z, one
-/// with specular (2, 2, 2), one with (-2, -2, -2), material specular 1, shininess 128,
-/// normal (0, 0, 2), unclamped. Each power (n⊙ĥ)^128 = 2^128 saturates at `f32::MAX`,
-/// times ±2 is ±infinity, and their sum is NaN.
+/// Terms of opposite signs that would overflow: two white lights from +z, one with specular
+/// (2, 2, 2), one with (-2, -2, -2), material specular 1, shininess 128, no ambient or
+/// diffuse, normal (0, 0, 2), unclamped. Each power 2^128 saturates at 2⁴⁰, the terms are
+/// ±2⁴¹, and they cancel exactly: black. (Before, each was ±∞ and their sum NaN.)
 #[test]
-#[ignore = "library: finite input can overflow to NaN (see the doc comment)"]
 fn finite_input_gives_finite_output_even_when_terms_overflow_with_opposite_signs() {
     let a = Light {
         specular: Vec4::new(2.0, 2.0, 2.0, 1.0),
@@ -478,24 +502,55 @@ fn finite_input_gives_finite_output_even_when_terms_overflow_with_opposite_signs
     };
     let mut state = LightingState::with_lights([a, b]);
     state.clamp_vertex_color = false;
+    state.material.ambient = Vec4::new(0.0, 0.0, 0.0, 1.0);
+    state.material.diffuse = Vec4::new(0.0, 0.0, 0.0, 1.0);
     state.material.specular = Vec4::ONE;
     state.material.shininess = 128.0;
     let shader = Shader::new(&state).expect("a valid state");
     let (kernel, reference) =
         front_color(&shader, Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 2.0));
+    let want = Vec4::new(0.0, 0.0, 0.0, 1.0);
     assert!(
-        kernel.is_finite() && reference.is_finite(),
+        kernel == want && reference == want,
         "kernel {kernel}, reference {reference}"
     );
 }
 
-/// The kernel's `normalize_or_zero` multiplies by a masked 1/|v|, so a vector with an
-/// infinite component gives inf · 0 = NaN instead of the zero vector. A point-to-light
-/// vector overflows for finite input: light at (2e38, 0, 0), point at (-2e38, 0, 0). The
-/// reference's n·VP is 0 there (VP = 0); the kernel's is NaN (its colors happen to stay
-/// finite because x86's `maxps` returns 0 for max(NaN, 0)).
+/// A sum that overflows saturates: emission `f32::MAX`, and one term of 2¹²⁰ (att 2⁴⁰ from
+/// k0 = 1e-20, n⊙VP saturated at 2⁴⁰ by the normal (0, 0, 1e30), diffuse product
+/// 2²⁰·2²⁰ = 2⁴⁰). `f32::MAX` + 2¹²⁰ rounds to infinity, and the unclamped color is
+/// `f32::MAX` on both paths; the negated colors give -`f32::MAX`.
 #[test]
-#[ignore = "kernel bug: src/kernel/mod.rs normalize_or_zero (known::KERNEL_NORMALIZE_INFINITE)"]
+fn an_overflowing_unclamped_sum_saturates_at_f32_max() {
+    for sign in [1.0f32, -1.0] {
+        let big = 2f32.powi(20);
+        let light = Light {
+            position: Vec4::new(0.0, 0.0, 1.0, 1.0),
+            constant_attenuation: 1e-20,
+            diffuse: Vec4::new(big, big, big, 1.0),
+            ..Light::light0()
+        };
+        let mut state = LightingState::with_lights([light]);
+        state.clamp_vertex_color = false;
+        state.material.emission = Vec4::new(f32::MAX, f32::MAX, 0.0, 0.0) * sign;
+        state.material.diffuse = (Vec3::splat(big) * sign).extend(1.0);
+        state.material.ambient = Vec4::new(0.0, 0.0, 0.0, 1.0);
+        let shader = Shader::new(&state).expect("a valid state");
+        let (kernel, reference) = front_color(&shader, Vec3::ZERO, Vec3::new(0.0, 0.0, 1e30));
+        // Blue has no emission: 2^120 exactly.
+        let want =
+            Vec4::new(f32::MAX, f32::MAX, 2f32.powi(120), 1.0) * Vec4::new(sign, sign, sign, 1.0);
+        assert!(
+            close(kernel, want) && close(reference, want),
+            "sign {sign}: kernel {kernel}, reference {reference}, want {want}"
+        );
+    }
+}
+
+/// A point-to-light vector that overflows for finite input: light at (2e38, 0, 0), point at
+/// (-2e38, 0, 0). Both paths take VP as the zero vector (n·VP = 0). The kernel used to scale
+/// by a masked 1/|v| alone, so inf · 0 made its n·VP and |h| NaN.
+#[test]
 fn an_overflowing_point_to_light_vector_normalizes_to_zero() {
     let state = LightingState::with_lights([Light::positional(Vec3::new(2e38, 0.0, 0.0))]);
     let shader = Shader::new(&state).expect("a valid state");
@@ -511,19 +566,21 @@ fn an_overflowing_point_to_light_vector_normalizes_to_zero() {
     );
 }
 
-/// `verify` computes |n| in f32, so its dot-product widening (|n| · 2.4e-7) vanishes when
-/// |n|² underflows and becomes infinite when it overflows. A directional light with VP
-/// nearly perpendicular to n = s·(1, 1, 1) (n·VP = 0.0071·s), and diffuse colors k with
-/// k² = 1/(n·VP), so that the diffuse term is 1: changing n·VP by 3e-5 relative (the rules
-/// allow |n|·2.4e-7 / (n·VP) = 5.9e-5) must be accepted at every scale, and tripling it
-/// must be rejected. At s = 1e-28 the first is rejected, at s = 1e20 the second accepted.
+/// `verify` used to compute |n| in f32, so its dot-product widening (|n| · 2.4e-7) became
+/// infinite once |n|² overflowed f32 (|n| > 1.8e19) and every n·VP was accepted. A
+/// directional light with VP nearly perpendicular to n = s·(1, 1, 1) (n·VP = 0.0071·s,
+/// saturated at `FACTOR_LIMIT`), and diffuse colors k with k²·(n⊙VP) = 0.5: changing n·VP
+/// by 3e-5 relative (the rules allow |n|·2.4e-7 / (n·VP) = 5.9e-5) must be accepted at
+/// every scale, and tripling it must be rejected. (Below |n| ~ 1e-19, where |n|² underflows,
+/// every term is below the absolute tolerance whatever the colors, because the products
+/// saturate at 2⁴⁰: the rules cannot go wrong there.)
 #[test]
-#[ignore = "verify bug: src/verify.rs PointContext::new (known::VERIFY_NORMAL_LENGTH_IN_F32)"]
-fn the_verify_rules_hold_for_tiny_and_huge_normals() {
-    for scale in [1e-10f32, 1e-28, 1e20] {
+fn the_verify_rules_hold_for_huge_normals() {
+    for scale in [1e-10f32, 1.0, 1e20, 1e30] {
         let direction = Vec3::new(1.0, -0.99, 0.0);
         let vp = direction.normalize();
-        let k = (1.0 / (f64::from(scale) * f64::from(vp.x + vp.y + vp.z))).sqrt() as f32;
+        let n_dot_vp = (scale * (vp.x + vp.y + vp.z)).min(FACTOR_LIMIT);
+        let k = (0.5 / f64::from(n_dot_vp)).sqrt() as f32;
         let mut light = Light::directional(direction);
         light.diffuse = Vec4::new(k, k, k, 1.0);
         light.specular = Vec4::ZERO;
@@ -531,12 +588,21 @@ fn the_verify_rules_hold_for_tiny_and_huge_normals() {
         state.material.diffuse = Vec4::new(k, k, k, 1.0);
         state.light_model.ambient = Vec4::ZERO;
         let p = Point::new(Vec3::new(0.0, 0.0, -1.0), Vec3::ONE * scale);
+        let reference = reference::terms(&state, p.position, p.normal);
+        let l = &reference.front.lights[0];
+        assert!(
+            (l.diffuse.x - 0.5).abs() < 1e-5,
+            "s = {scale:e}: the diffuse term is {}",
+            l.diffuse.x
+        );
+        // Another implementation whose n·VP is `factor` times the reference's.
         let scaled = |factor: f32| {
-            let mut t = reference::terms(&state, p.position, p.normal);
+            let mut t = reference.clone();
             let l = &mut t.front.lights[0];
+            let was = l.n_dot_vp;
             l.n_dot_vp_signed *= factor;
-            l.n_dot_vp *= factor;
-            l.diffuse *= factor;
+            l.n_dot_vp = l.n_dot_vp_signed.clamp(0.0, FACTOR_LIMIT);
+            l.diffuse *= l.n_dot_vp / was;
             verify::compare_terms(&state, &p, &t)
         };
         assert!(

@@ -10,6 +10,7 @@
 //! operations every `wide` backend has (SSE2 included).
 
 use super::simd::Lanes;
+use crate::reference::FACTOR_LIMIT;
 
 /// `1 / sqrt(x)` to within about one ulp, for normal, finite `x > 0`.
 ///
@@ -25,6 +26,9 @@ pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
     let correction = (half_x * y).mul_neg_add(y, L::splat(0.5));
     y.mul_add(correction, y)
 }
+
+/// 2⁻⁶⁴, exactly.
+pub(crate) const TWO_POW_MINUS_64: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
 /// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
 #[inline(always)]
@@ -82,7 +86,9 @@ fn log2<L: Lanes>(x: L) -> L {
     y.mul_add(log2e, f.mul_add(log2e, e))
 }
 
-/// `2^x` for x in [-127, 128]: values that round to -127 flush to 0, to 128 give infinity.
+/// `2^x` for x in [-150, 41], subnormal results included: the power of two is built as
+/// 2^(n+64) and the result scaled by 2^-64 at the end, so that results below 2^-126 underflow
+/// gradually (as the reference's `powf` does) instead of flushing to 0.
 #[inline(always)]
 fn exp2<L: Lanes>(x: L) -> L {
     // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
@@ -96,26 +102,25 @@ fn exp2<L: Lanes>(x: L) -> L {
         .mul_add(f, c(4))
         .mul_add(f2, c(5).mul_add(f, L::splat(1.0)));
     let high = c(0).mul_add(f2, c(1).mul_add(f, c(2)));
-    high.mul_add(f2 * f2, low) * L::two_to_the(shifted)
+    let scaled = L::two_to_the(shifted + L::splat(64.0));
+    high.mul_add(f2 * f2, low) * scaled * L::splat(TWO_POW_MINUS_64)
 }
 
 /// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1).
 ///
-/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results that overflow
-/// saturate at `f32::MAX` (the reference path's rule), never infinity.
+/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results saturate at
+/// [`FACTOR_LIMIT`] (the reference path's rule), and subnormal results stay subnormal.
 #[inline(always)]
 pub(crate) fn pow<L: Lanes>(x: L, s: f32) -> L {
     let positive = x.simd_gt(L::splat(0.0));
     let tiny = x.simd_lt(L::splat(f32::MIN_POSITIVE));
     let x_scaled = tiny.select(x * L::splat(16_777_216.0), x);
     let log = log2(x_scaled) - (tiny & L::splat(24.0));
+    // Anything from 2^41 up saturates, so the exponent need not go higher.
     let e = (log * L::splat(s))
-        .fast_max(L::splat(-127.0))
-        .fast_min(L::splat(128.0));
-    // 2^e for e in [127, 128] is finite but would round its integer part to 128, past the
-    // largest exponent: compute 2^(e-1)·2 there.
-    let top = e.simd_gt(L::splat(127.0)) & L::splat(1.0);
-    ((exp2(e - top) * (top + L::splat(1.0))).fast_min(L::splat(f32::MAX))) & positive
+        .fast_max(L::splat(-150.0))
+        .fast_min(L::splat(41.0));
+    exp2(e).fast_min(L::splat(FACTOR_LIMIT)) & positive
 }
 
 /// A uniform exponent (shininess or spot exponent), classified once when the state is
@@ -142,7 +147,7 @@ impl Exponent {
         }
     }
 
-    /// `x^s` for x >= 0, saturating at `f32::MAX`.
+    /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`].
     #[inline(always)]
     pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
         match self {
@@ -153,7 +158,7 @@ impl Exponent {
     }
 }
 
-/// `x^n` by repeated squaring, saturating at `f32::MAX`. Its relative error is at most
+/// `x^n` by repeated squaring, saturating at [`FACTOR_LIMIT`]. Its relative error is at most
 /// about n/2 ulp, inside the s·2.4e-7 the accuracy rules allow a power term.
 #[inline(always)]
 fn powi<L: Lanes>(x: L, n: u32) -> L {
@@ -173,7 +178,7 @@ fn powi<L: Lanes>(x: L, n: u32) -> L {
         }
         n >>= 1;
     }
-    acc.fast_min(L::splat(f32::MAX))
+    acc.fast_min(L::splat(FACTOR_LIMIT))
 }
 
 #[cfg(test)]
@@ -283,7 +288,8 @@ mod tests {
             worst_scaled < 1.0,
             "powi error {worst:e} exceeds n x 2.4e-7"
         );
-        assert_eq!(lanes(|v| Exponent::Integer(128).pow(v), 2.0), f32::MAX);
+        assert_eq!(lanes(|v| Exponent::Integer(128).pow(v), 2.0), FACTOR_LIMIT);
+        assert_eq!(lanes(|v| Exponent::Integer(39).pow(v), 2.0), 2f32.powi(39));
         assert_eq!(Exponent::new(0.0), Exponent::Zero);
         assert_eq!(Exponent::new(32.0), Exponent::Integer(32));
         assert_eq!(Exponent::new(2.5), Exponent::General(2.5));
@@ -298,11 +304,12 @@ mod tests {
         let x = 1e-40f32;
         let exact = f64::from(x).powf(0.01);
         assert!(rel(f64::from(lanes(|v| pow(v, 0.01), x)), exact) < 1e-6);
-        // Overflow saturates to f32::MAX; just below it the result is still exact.
-        assert_eq!(lanes(|v| pow(v, 128.0), 1e3), f32::MAX);
-        let (x, s) = (2.391_832_8f32, 101.458_34f32);
+        // Large results saturate at FACTOR_LIMIT; just below it the result is still exact.
+        assert_eq!(lanes(|v| pow(v, 128.0), 1e3), FACTOR_LIMIT);
+        assert_eq!(lanes(|v| pow(v, 40.5), 2.0), FACTOR_LIMIT);
+        let (x, s) = (1.3f32, 105.5f32);
         let exact = f64::from(x).powf(f64::from(s));
-        assert!(exact < f64::from(f32::MAX));
+        assert!(exact < f64::from(FACTOR_LIMIT) && exact > 1e12);
         assert!(rel(f64::from(lanes(|v| pow(v, s), x)), exact) < 1e-5);
     }
 }

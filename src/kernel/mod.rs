@@ -14,7 +14,7 @@ pub(crate) mod lanes;
 pub(crate) mod math;
 pub(crate) mod simd;
 
-use crate::reference::{FaceTerms, LightTerms, Terms};
+use crate::reference::{FACTOR_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
@@ -191,9 +191,11 @@ struct FaceOut<L> {
     color: (V3<L>, L),
 }
 
+/// Clamps every channel to [lo, hi] (a sum that overflowed to ±∞ becomes ±`f32::MAX` when
+/// the bounds are ±`f32::MAX`).
 #[inline(always)]
-fn clamp01<L: Lanes>(c: (V3<L>, L)) -> (V3<L>, L) {
-    let f = |v: L| v.fast_max(L::splat(0.0)).fast_min(L::splat(1.0));
+fn limit<L: Lanes>(c: (V3<L>, L), lo: f32, hi: f32) -> (V3<L>, L) {
+    let f = |v: L| v.fast_max(L::splat(lo)).fast_min(L::splat(hi));
     (
         V3 {
             x: f(c.0.x),
@@ -202,6 +204,34 @@ fn clamp01<L: Lanes>(c: (V3<L>, L)) -> (V3<L>, L) {
         },
         f(c.1),
     )
+}
+
+/// The final clamp: [0, 1] with `GL_CLAMP_VERTEX_COLOR`, else saturation at ±`f32::MAX`
+/// (the reference's rule), so that finite input never gives an infinite color.
+#[inline(always)]
+fn clamp_or_saturate<L: Lanes>(c: (V3<L>, L), clamp: bool) -> (V3<L>, L) {
+    if clamp {
+        limit(c, 0.0, 1.0)
+    } else {
+        limit(c, f32::MIN, f32::MAX)
+    }
+}
+
+/// All-ones in lanes whose position and normal (and, when it is used, color) are finite.
+/// x·0 is ±0 for finite x and NaN for an infinity or a NaN, so the fused sum of those
+/// products is zero exactly in the finite lanes.
+#[inline(always)]
+fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool) -> L {
+    let zero = L::splat(0.0);
+    let (v, n) = (p.position, p.normal);
+    let add = |acc: L, x: L| x.mul_add(zero, acc);
+    let mut sum = [v.y, v.z, n.x, n.y, n.z].into_iter().fold(v.x * zero, add);
+    if color_matters {
+        sum = [p.rgb.x, p.rgb.y, p.rgb.z, p.alpha]
+            .into_iter()
+            .fold(sum, add);
+    }
+    sum.simd_eq(zero)
 }
 
 impl<L: Lanes> Accumulate<L> {
@@ -215,24 +245,32 @@ impl<L: Lanes> Accumulate<L> {
         }
     }
 
+    /// The face's colors; lanes outside `finite` (non-finite input) are NaN in every channel.
     #[inline(always)]
-    fn finish(&self, face: usize, clamp: bool) -> FaceOut<L> {
-        let mut primary = (self.primary[face], self.alpha[face]);
-        let mut secondary = (self.secondary[face], L::splat(0.0));
-        if clamp {
-            primary = clamp01(primary);
-            secondary = clamp01(secondary);
-        }
+    fn finish(&self, face: usize, clamp: bool, finite: L) -> FaceOut<L> {
+        let primary = clamp_or_saturate((self.primary[face], self.alpha[face]), clamp);
+        let secondary = clamp_or_saturate((self.secondary[face], L::splat(0.0)), clamp);
         let color = if self.separate_specular {
-            let sum = (primary.0.add(secondary.0), primary.1);
-            if clamp { clamp01(sum) } else { sum }
+            clamp_or_saturate((primary.0.add(secondary.0), primary.1), clamp)
         } else {
             primary
         };
+        // After the clamps, so that NaN does not depend on how min/max treat it.
+        let nan = L::splat(f32::NAN);
+        let poison = |(rgb, a): (V3<L>, L)| {
+            (
+                V3 {
+                    x: finite.select(rgb.x, nan),
+                    y: finite.select(rgb.y, nan),
+                    z: finite.select(rgb.z, nan),
+                },
+                finite.select(a, nan),
+            )
+        };
         FaceOut {
-            primary,
-            secondary,
-            color,
+            primary: poison(primary),
+            secondary: poison(secondary),
+            color: poison(color),
         }
     }
 }
@@ -295,6 +333,8 @@ impl Sink<f32x8> for Record {
 
 /// `v / |v|` in every lane, or zero where |v|² is not a normal, finite f32 (the reference
 /// path's rule). Also returns |v|² and 1/|v| (0 where the vector was treated as zero).
+/// A vector with an infinite component gives NaN (∞ · 0), not zero: callers whose vector
+/// can overflow mask the result (see `geometry`).
 #[inline(always)]
 fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     let len2 = v.dot(v);
@@ -364,20 +404,31 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
         } => {
             let to_light = V3::splat(*position).sub(v);
             let (vp, len2, inv) = normalize_or_zero(to_light);
+            let max = L::splat(f32::MAX);
+            // P - V overflows to infinity for far-apart finite points (or a light whose
+            // xyz / w overflowed): mask the unit vector so that it is zero, not ∞ · 0 = NaN.
+            let in_range = len2.simd_le(max);
+            let vp = V3 {
+                x: vp.x & in_range,
+                y: vp.y & in_range,
+                z: vp.z & in_range,
+            };
             let attenuation = match *attenuation {
                 Attenuation::Constant(a) => L::splat(a),
                 Attenuation::Distance { k0, k1, k2 } => {
-                    let max = L::splat(f32::MAX);
-                    // d = |v|²/|v|; where |v|² overflowed (inv = 0) d saturates like d².
-                    let d = len2.simd_le(max).select(len2 * inv, max);
+                    // The correctly rounded sqrt, as the reference takes it, also where |v|²
+                    // is subnormal (|len2 · inv| would be 0 there); it saturates like d².
+                    let d = len2.sqrt().fast_min(max);
                     let d2 = len2.fast_min(max);
                     let denominator =
                         L::splat(k2).mul_add(d2, L::splat(k1).mul_add(d, L::splat(k0)));
-                    math::recip(
-                        denominator
-                            .fast_max(L::splat(f32::MIN_POSITIVE))
-                            .fast_min(max),
-                    )
+                    // The estimate flushes results below 2^-126 to 0 (a denominator above
+                    // 2^126); computed as 2^-64 / (2^-64 x) the subnormal results survive.
+                    let scale = L::splat(math::TWO_POW_MINUS_64);
+                    let denominator = denominator
+                        .fast_max(L::splat(1.0 / FACTOR_LIMIT))
+                        .fast_min(max);
+                    math::recip(denominator * scale) * scale
                 }
             };
             let (spot, spot_cone_margin) = match cone {
@@ -413,6 +464,20 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
     }
 }
 
+/// A per-point color product saturated to ±`FACTOR_LIMIT`, as the reference's are.
+#[inline(always)]
+fn saturate_product<L: Lanes>(c: V3<L>) -> V3<L> {
+    let f = |v: L| {
+        v.fast_max(L::splat(-FACTOR_LIMIT))
+            .fast_min(L::splat(FACTOR_LIMIT))
+    };
+    V3 {
+        x: f(c.x),
+        y: f(c.y),
+        z: f(c.z),
+    }
+}
+
 /// The material × light products of `light` for face `f` (ambient, diffuse, specular):
 /// precomputed constants, or built per lane from the point colors for a property that
 /// color material tracks. `COLOR_MATERIAL = false` compiles the tracking out entirely.
@@ -428,11 +493,11 @@ fn products<L: Lanes, const COLOR_MATERIAL: bool>(
     let product = |k: usize| {
         if COLOR_MATERIAL && face.tracked[k] {
             let c = light.color[k];
-            V3 {
+            saturate_product(V3 {
                 x: rgb.x * L::splat(c.x),
                 y: rgb.y * L::splat(c.y),
                 z: rgb.z * L::splat(c.z),
-            }
+            })
         } else {
             V3::splat(constant[k])
         }
@@ -446,11 +511,11 @@ fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
     let material_alpha = L::splat(face.material.diffuse.w);
     // emission + rgb * scene ambient, with the reference's rounding (product, then sum).
     let emission_plus = |rgb: V3<L>| {
-        V3::splat(face.emission).add(V3 {
+        V3::splat(face.emission).add(saturate_product(V3 {
             x: rgb.x * L::splat(face.scene_ambient.x),
             y: rgb.y * L::splat(face.scene_ambient.y),
             z: rgb.z * L::splat(face.scene_ambient.z),
-        })
+        }))
     };
     match face.tracks {
         None | Some(ColorMaterialMode::Specular) => (V3::splat(face.base), material_alpha),
@@ -502,7 +567,9 @@ impl Shader {
                 };
                 let zero = L::splat(0.0);
                 let gate = n_dot_vp_signed.simd_gt(zero);
-                let n_dot_vp = n_dot_vp_signed.fast_max(zero);
+                let n_dot_vp = n_dot_vp_signed
+                    .fast_max(zero)
+                    .fast_min(L::splat(FACTOR_LIMIT));
                 let n_dot_h = n_dot_h_signed.fast_max(zero);
                 let power = face.shininess.pow(n_dot_h);
                 let [ambient_product, diffuse_product, specular_product] =
@@ -539,9 +606,10 @@ impl Shader {
     ) -> [FaceOut<L>; 2] {
         let mut acc = Accumulate::new(self.separate_specular);
         self.run::<L, _, FACES, COLOR_MATERIAL>(p, &mut acc);
+        let finite = finite_input(p, COLOR_MATERIAL);
         [
-            acc.finish(0, self.clamp_vertex_color),
-            acc.finish(FACES - 1, self.clamp_vertex_color),
+            acc.finish(0, self.clamp_vertex_color, finite),
+            acc.finish(FACES - 1, self.clamp_vertex_color, finite),
         ]
     }
 

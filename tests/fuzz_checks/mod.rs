@@ -610,9 +610,12 @@ fn check_points(shader: &Shader, points: &[Point], context: &dyn Fn() -> String)
             "point {i}: the slice driver gives {driven:?}, shade_batch {kernel:?}\n{}",
             context()
         );
-        if must_be_finite(state, p) {
-            let r = reference::shade_colored(state, p.position, p.normal, p.color);
-            let ctx = || format!("point {i} {p:?}\n{}", context());
+        let r = reference::shade_colored(state, p.position, p.normal, p.color);
+        let ctx = || format!("point {i} {p:?}\n{}", context());
+        if !must_be_finite(state, p) {
+            assert_nan_everywhere(state, "slice driver", &driven, &ctx);
+            assert_nan_everywhere(state, "reference", &reference_colors(&r), &ctx);
+        } else {
             assert_colors_in_range("kernel", &driven, state.clamp_vertex_color, &ctx);
             assert_colors_in_range(
                 "reference",
@@ -660,14 +663,9 @@ fn splat_batch(p: &Point) -> PointBatch {
 // The overflow domain
 // ---------------------------------------------------------------------------------------
 
-/// Set to true once the library saturates every product and sum (see `fuzz/README.md`):
-/// then finite input must give finite colors everywhere, not only inside the overflow
-/// domain ([`magnitude_bound`] <= [`OVERFLOW_LIMIT`]).
-pub const FINITE_EVERYWHERE: bool = false;
-
-/// The largest magnitude bound at which finite colors are required today: half of
-/// `f32::MAX`, so that the rounding of the f32 computation cannot push a representable
-/// value past the limit.
+/// The largest magnitude bound at which the kernel and the reference are compared under the
+/// `verify` rules: half of `f32::MAX`, so that the rounding of the f32 computation cannot
+/// push a representable value past the limit. (Finite colors are required everywhere.)
 pub const OVERFLOW_LIMIT: f64 = f32::MAX as f64 / 2.0;
 
 /// An upper bound, computed in f64, on the magnitude of every quantity the lighting sum at
@@ -678,8 +676,9 @@ pub const OVERFLOW_LIMIT: f64 = f32::MAX as f64 / 2.0;
 /// The dot products n⊙VP and n⊙ĥ are bounded by |n| rather than taken from the reference,
 /// because near h = 0 the rules accept any n⊙ĥ in [0, |n|]; the spot factor is bounded by 1
 /// near the cone's step, and the f gate is taken as open near its step. When the bound is
-/// at most [`OVERFLOW_LIMIT`], no step of an f32 evaluation can overflow, so both paths
-/// must give finite colors; above it some accepted evaluation overflows f32.
+/// at most [`OVERFLOW_LIMIT`], no step of an f32 evaluation can overflow and the `verify`
+/// rules apply; above it the reference's saturation limits decide (both paths still give
+/// finite colors), which the rules do not model.
 pub fn magnitude_bound(state: &LightingState, p: &Point) -> f64 {
     // A zero factor is exact: spot = 0 outside the cone makes the term 0 whatever the
     // power, as in the f32 evaluation (where the power saturates at f32::MAX).
@@ -755,156 +754,16 @@ pub fn magnitude_bound(state: &LightingState, p: &Point) -> f64 {
     })
 }
 
-/// Whether both paths must give finite colors at `p`: its input is finite, either
-/// [`FINITE_EVERYWHERE`] or the point is inside the overflow domain, and it is not at
-/// [`known::KERNEL_TINY_DISTANCE`] (whose wrong attenuation can overflow).
+/// Whether both paths must give finite colors at `p`: whenever its input is finite (the
+/// reference's saturation rules make every finite input give finite colors).
 pub fn must_be_finite(state: &LightingState, p: &Point) -> bool {
     input_is_finite(state, p)
-        && (FINITE_EVERYWHERE || magnitude_bound(state, p) <= OVERFLOW_LIMIT)
-        && !hits_tiny_distance(state, p)
 }
 
-/// Whether the kernel's colors and the reference's can be held to the `verify` rules at
-/// this point: inside the overflow domain, and not at a known bug.
+/// Whether the kernel's terms and colors can be held to the `verify` rules at this point: its
+/// input is finite and inside the overflow domain.
 pub fn comparable(state: &LightingState, p: &Point) -> bool {
-    input_is_finite(state, p)
-        && magnitude_bound(state, p) <= OVERFLOW_LIMIT
-        && !hits_flushed_subnormal(state, p)
-        && !hits_tiny_distance(state, p)
-        && !hits_verify_normal_length(state, p)
-}
-
-/// Whether the kernel's terms can be compared with the reference's at this point: as
-/// [`comparable`], and not at the known bug that affects only the terms.
-pub fn terms_comparable(state: &LightingState, p: &Point) -> bool {
-    comparable(state, p) && !hits_normalize_infinite(state, p)
-}
-
-// ---------------------------------------------------------------------------------------
-// Known library bugs
-// ---------------------------------------------------------------------------------------
-
-/// Bugs in the library that these checks found, reported and not yet fixed. An input that
-/// hits one is exempt from exactly the property it breaks, so that fuzzing goes on finding
-/// other problems. Each has a corpus file that hits it: set its flag to false when the fix
-/// lands, and `cargo test --test fuzz_corpus` then tests the fix.
-pub mod known {
-    /// src/kernel/mod.rs `normalize_or_zero` scales the vector by `rsqrt(len2) & mask`, so a
-    /// vector with an infinite component (a point-to-light vector P - V that overflows, or a
-    /// light whose xyz / w overflows) gives inf · 0 = NaN instead of the zero vector: the
-    /// kernel's n·VP and |h| are NaN where the reference's are 0. The colors stay finite on
-    /// x86 only because `maxps` returns its second operand for NaN.
-    pub const KERNEL_NORMALIZE_INFINITE: bool = true;
-    /// The kernel flushes subnormal factors to zero where the reference keeps them:
-    /// src/kernel/math.rs `recip` starts from the `rcpps` estimate, which is 0 above 2^126,
-    /// so an attenuation denominator above 8.5e37 gives attenuation 0 instead of a
-    /// subnormal 1 / denominator; and `exp2` (so `pow`, for fractional shininess and spot
-    /// exponents) flushes results below 2^-126.5 to 0. Times a color product above ~1e31
-    /// the lost term exceeds the tolerance.
-    pub const KERNEL_FLUSHES_SUBNORMAL_FACTORS: bool = true;
-    /// src/kernel/mod.rs `geometry` computes the distance as d = |P - V|² · inv, where inv
-    /// is 1/|P - V| masked to 0 when |P - V|² is below `f32::MIN_POSITIVE`: within 1.1e-19
-    /// of a light d is 0, where the reference uses sqrt(|P - V|²). With a large linear
-    /// attenuation k1 the attenuation then differs (1/k0 instead of 1/(k0 + k1 d)).
-    pub const KERNEL_TINY_DISTANCE: bool = true;
-    /// src/verify.rs `PointContext::new` computes |n| as `n.length()` in f32 (without
-    /// `GL_NORMALIZE`), which underflows to 0 for |n| below ~1e-19 (so the dot-product
-    /// widening of the rules vanishes and correct values are rejected) and overflows to
-    /// infinity above ~1.8e19 (so the widening is infinite and every value is accepted).
-    /// Comparisons are limited to normals whose f32 |n|² is zero or a normal number.
-    pub const VERIFY_NORMAL_LENGTH_IN_F32: bool = true;
-}
-
-/// True when `p` hits [`known::VERIFY_NORMAL_LENGTH_IN_F32`]: without `GL_NORMALIZE`, the
-/// normal is not zero and its f32 squared length underflows or overflows.
-fn hits_verify_normal_length(state: &LightingState, p: &Point) -> bool {
-    let len2 = p.normal.length_squared();
-    known::VERIFY_NORMAL_LENGTH_IN_F32
-        && !state.normalize
-        && p.normal != Vec3::ZERO
-        && !(f32::MIN_POSITIVE..=f32::MAX).contains(&len2)
-}
-
-/// True when `p` hits [`known::KERNEL_TINY_DISTANCE`]: some positional light with k1 != 0
-/// is at a distance whose square (in f32, as both paths compute it) is below
-/// `f32::MIN_POSITIVE`.
-fn hits_tiny_distance(state: &LightingState, p: &Point) -> bool {
-    known::KERNEL_TINY_DISTANCE
-        && state.lights.iter().any(|l| {
-            l.position.w != 0.0
-                && l.linear_attenuation != 0.0
-                && (l.position.truncate() / l.position.w - p.position).length_squared()
-                    < f32::MIN_POSITIVE
-        })
-}
-
-/// True when `p` hits [`known::KERNEL_FLUSHES_SUBNORMAL_FACTORS`] visibly: a reference
-/// factor of some light (attenuation, spot factor, or the specular power (n⊙ĥ)^s computed
-/// exactly) is a nonzero subnormal, and flushing it to zero could change a term by more
-/// than 1e-7 (a tenth of the absolute tolerance).
-fn hits_flushed_subnormal(state: &LightingState, p: &Point) -> bool {
-    if !known::KERNEL_FLUSHES_SUBNORMAL_FACTORS {
-        return false;
-    }
-    let tiny = |x: f64| x > 0.0 && x < f64::from(f32::MIN_POSITIVE);
-    let terms = reference::terms_colored(state, p.position, p.normal, p.color);
-    let faces =
-        std::iter::once((true, &terms.front)).chain(terms.back.as_ref().map(|t| (false, t)));
-    for (front, face) in faces {
-        let base = if front { &state.material } else { state.back() };
-        let m = match &state.color_material {
-            Some(cm) => cm.apply(base, front, p.color),
-            None => *base,
-        };
-        let largest = |a: Vec4, b: Vec4| {
-            (0..3)
-                .map(|c| f64::from(a[c]).abs() * f64::from(b[c]).abs())
-                .fold(0.0, f64::max)
-        };
-        for (light, t) in state.lights.iter().zip(&face.lights) {
-            let (att, spot) = (f64::from(t.attenuation), f64::from(t.spot));
-            let power = if t.specular_gate > 0.0 {
-                f64::from(t.n_dot_h).powf(f64::from(m.shininess))
-            } else {
-                0.0
-            };
-            let specular = power * largest(m.specular, light.specular);
-            let light_sum = largest(m.ambient, light.ambient)
-                + f64::from(t.n_dot_vp) * largest(m.diffuse, light.diffuse)
-                + specular;
-            let min = f64::from(f32::MIN_POSITIVE);
-            let lost = [
-                if tiny(att) {
-                    min * spot * light_sum
-                } else {
-                    0.0
-                },
-                if tiny(spot) {
-                    att * min * light_sum
-                } else {
-                    0.0
-                },
-                if tiny(power) {
-                    att * spot * min * largest(m.specular, light.specular)
-                } else {
-                    0.0
-                },
-            ];
-            if lost.iter().any(|&l| l > 1e-7) {
-                return true;
-            }
-        }
-    }
-    false
-}
-
-/// True when `p` hits [`known::KERNEL_NORMALIZE_INFINITE`]: some positional light's
-/// P - V (P = xyz / w, in f32 as both paths compute it) is not finite.
-fn hits_normalize_infinite(state: &LightingState, p: &Point) -> bool {
-    known::KERNEL_NORMALIZE_INFINITE
-        && state.lights.iter().any(|l| {
-            l.position.w != 0.0 && !(l.position.truncate() / l.position.w - p.position).is_finite()
-        })
+    input_is_finite(state, p) && magnitude_bound(state, p) <= OVERFLOW_LIMIT
 }
 
 // ---------------------------------------------------------------------------------------
@@ -973,11 +832,14 @@ pub fn check_kernel_vs_reference(data: &[u8]) {
     let colors = shader.shade_batch(&batch);
     let context = || format!("{state:#?}\npoints {points:#?}");
     for (lane, p) in points.iter().enumerate() {
+        let ctx = || format!("lane {lane}: {p:?}\n{}", context());
         if !must_be_finite(&state, p) {
+            let reference = reference::shade_colored(&state, p.position, p.normal, p.color);
+            assert_nan_everywhere(&state, "kernel", &lane_colors(&colors, lane), &ctx);
+            assert_nan_everywhere(&state, "reference", &reference_colors(&reference), &ctx);
             continue;
         }
         let reference = reference::terms_colored(&state, p.position, p.normal, p.color);
-        let ctx = || format!("lane {lane}: {p:?}\n{}", context());
         assert_colors_in_range(
             "kernel",
             &lane_colors(&colors, lane),
@@ -996,7 +858,7 @@ pub fn check_kernel_vs_reference(data: &[u8]) {
             state.clamp_vertex_color,
             &ctx,
         );
-        if terms_comparable(&state, p)
+        if comparable(&state, p)
             && let Err(e) = verify::compare_terms(&state, p, &terms[lane])
         {
             panic!("{e}\n{}", ctx());
@@ -1028,6 +890,26 @@ pub fn check_kernel_vs_reference(data: &[u8]) {
     );
     assert!(report.passed(), "{report}\n{}", context());
     check_lane_isolation(&shader, &points, &colors);
+}
+
+/// The decided result of a point with non-finite input: NaN in every channel of every output
+/// (the back ones only exist with two-sided lighting).
+pub fn assert_nan_everywhere(
+    state: &LightingState,
+    path: &str,
+    colors: &[Vec4; 6],
+    ctx: &dyn Fn() -> String,
+) {
+    let outputs = if state.light_model.two_side {
+        &colors[..]
+    } else {
+        &colors[..3]
+    };
+    assert!(
+        outputs.iter().all(|c| c.is_nan_mask().all()),
+        "{path}: non-finite input must give NaN everywhere, got {colors:?}\n{}",
+        ctx()
+    );
 }
 
 /// An ordinary point to put in place of a non-finite lane.
