@@ -372,25 +372,24 @@ pub fn positional_light(config: &Config) -> BoxedStrategy<Light> {
 
 /// A spotlight (cutoff in [0, 90]), positional or directional as the config allows.
 pub fn spot_light(config: &Config) -> BoxedStrategy<Light> {
-    let mut kinds = Vec::new();
-    if config.positional {
-        kinds.push(light_of(config, true, Cone::On));
-    }
-    if config.directional || kinds.is_empty() {
-        kinds.push(light_of(config, false, Cone::On));
-    }
-    Union::new(kinds).boxed()
+    light_kinds(config, Cone::On)
 }
 
 /// Any light the config allows. With neither [`Config::directional`] nor
 /// [`Config::positional`] set, directional lights are generated.
 pub fn light(config: &Config) -> BoxedStrategy<Light> {
+    light_kinds(config, Cone::Any)
+}
+
+/// Positional and/or directional lights with the given cone, as the config allows
+/// (directional when it allows neither).
+fn light_kinds(config: &Config, cone: Cone) -> BoxedStrategy<Light> {
     let mut kinds = Vec::new();
     if config.positional {
-        kinds.push(light_of(config, true, Cone::Any));
+        kinds.push(light_of(config, true, cone));
     }
     if config.directional || kinds.is_empty() {
-        kinds.push(light_of(config, false, Cone::Any));
+        kinds.push(light_of(config, false, cone));
     }
     Union::new(kinds).boxed()
 }

@@ -639,6 +639,12 @@ impl Range {
 fn judge(range: Range, reference: f32, other: f32) -> (bool, f32) {
     let t =
         (RELATIVE_TOLERANCE * finite_max(other.abs(), range.magnitude())).max(ABSOLUTE_TOLERANCE);
+    judge_widened(range, t, reference, other)
+}
+
+/// Whether `other` is within `range` widened by `t` on both sides (or equal to `reference`),
+/// and the bound on its side of `reference`.
+fn judge_widened(range: Range, t: f32, reference: f32, other: f32) -> (bool, f32) {
     let accepted = Range {
         lo: range.lo - t,
         hi: range.hi + t,
@@ -1180,17 +1186,7 @@ fn face_ranges(
 /// Whether a final value is within its range widened by the absolute floor (the relative
 /// part is already in the range), and the bound on its side of `reference`.
 fn judge_final(range: Range, reference: f32, other: f32) -> (bool, f32) {
-    let accepted = Range {
-        lo: range.lo - ABSOLUTE_TOLERANCE,
-        hi: range.hi + ABSOLUTE_TOLERANCE,
-    };
-    let ok = other == reference || accepted.contains(other);
-    let bound = if other >= reference {
-        accepted.hi - reference
-    } else {
-        reference - accepted.lo
-    };
-    (ok, bound)
+    judge_widened(range, ABSOLUTE_TOLERANCE, reference, other)
 }
 
 /// The outputs a state produces, as [`ColorOutput`]s: the front color sum always; primary

@@ -72,6 +72,16 @@ impl<L: Lanes> V3<L> {
         }
     }
 
+    /// Every component clamped to [lo, hi].
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> Self {
+        Self {
+            x: clamp_lanes(self.x, lo, hi),
+            y: clamp_lanes(self.y, lo, hi),
+            z: clamp_lanes(self.z, lo, hi),
+        }
+    }
+
     /// `acc + k * self`, lane-wise fused.
     #[inline(always)]
     fn mul_add_to(self, k: L, acc: Self) -> Self {
@@ -195,15 +205,12 @@ struct FaceOut<L> {
 /// the bounds are ±`f32::MAX`).
 #[inline(always)]
 fn limit<L: Lanes>(c: (V3<L>, L), lo: f32, hi: f32) -> (V3<L>, L) {
-    let f = |v: L| v.fast_max(L::splat(lo)).fast_min(L::splat(hi));
-    (
-        V3 {
-            x: f(c.0.x),
-            y: f(c.0.y),
-            z: f(c.0.z),
-        },
-        f(c.1),
-    )
+    (c.0.clamp(lo, hi), clamp_lanes(c.1, lo, hi))
+}
+
+#[inline(always)]
+fn clamp_lanes<L: Lanes>(v: L, lo: f32, hi: f32) -> L {
+    v.fast_max(L::splat(lo)).fast_min(L::splat(hi))
 }
 
 /// The final clamp: [0, 1] with `GL_CLAMP_VERTEX_COLOR`, else saturation at ±`f32::MAX`
@@ -467,15 +474,7 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
 /// A per-point color product saturated to ±`FACTOR_LIMIT`, as the reference's are.
 #[inline(always)]
 fn saturate_product<L: Lanes>(c: V3<L>) -> V3<L> {
-    let f = |v: L| {
-        v.fast_max(L::splat(-FACTOR_LIMIT))
-            .fast_min(L::splat(FACTOR_LIMIT))
-    };
-    V3 {
-        x: f(c.x),
-        y: f(c.y),
-        z: f(c.z),
-    }
+    c.clamp(-FACTOR_LIMIT, FACTOR_LIMIT)
 }
 
 /// The material × light products of `light` for face `f` (ambient, diffuse, specular):

@@ -1049,18 +1049,7 @@ pub fn explain_slices(data: &[u8]) {
     let (shader, points, layout, sink, use_colors, wrapper, mismatch) = decode_slices(data);
     println!("{layout:?} {sink:?} colors {use_colors} wrapper {wrapper} {mismatch:?}");
     let colors_used = use_colors && !matches!(layout, Layout::Vertices);
-    let points: Vec<Point> = points
-        .iter()
-        .map(|p| Point {
-            color: if colors_used {
-                p.color
-            } else {
-                reference::DEFAULT_COLOR
-            },
-            ..*p
-        })
-        .collect();
-    explain(shader.state(), &points);
+    explain(shader.state(), &as_shaded(&points, colors_used));
 }
 
 pub type SlicesCase = (
@@ -1308,15 +1297,8 @@ fn run_slices(
     }
     assert_eq!(result, Ok(()), "{}", context());
     // Every point against shade_batch with the point in every lane.
-    for (i, p) in points.iter().enumerate() {
-        let p = Point {
-            color: if colors_used {
-                p.color
-            } else {
-                reference::DEFAULT_COLOR
-            },
-            ..*p
-        };
+    let shaded = as_shaded(points, colors_used);
+    for (i, &p) in shaded.iter().enumerate() {
         let batch = shader.shade_batch(&splat_batch(&p));
         let expect = batch.front.color.lane(0);
         let ctx = || format!("point {i} {p:?}\n{}", context());
@@ -1342,7 +1324,13 @@ fn run_slices(
         }
     }
     // And against the reference, through the same checks as a scene's vertices.
-    let pts: Vec<Point> = points
+    check_points(shader, &shaded, &context);
+}
+
+/// The points as the drivers shade them: without per-point colors, every point has OpenGL's
+/// initial current color.
+fn as_shaded(points: &[Point], colors_used: bool) -> Vec<Point> {
+    points
         .iter()
         .map(|p| Point {
             color: if colors_used {
@@ -1352,8 +1340,7 @@ fn run_slices(
             },
             ..*p
         })
-        .collect();
-    check_points(shader, &pts, &context);
+        .collect()
 }
 
 fn shade_any<O: gl_lighting::Output + ?Sized>(
