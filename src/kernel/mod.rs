@@ -598,7 +598,13 @@ impl Shader {
     }
 
     /// The accumulated colors of one group of points, all faces.
-    #[inline(always)]
+    ///
+    /// Optimized builds inline it into each driver (so unread colors are never stored). In
+    /// debug builds it stays a call: unoptimized code gives every inlined temporary its own
+    /// stack slot, and the four variants `shade_group` dispatches to, inlined into one frame,
+    /// took over 2 MiB with AVX-512's four-batch groups, overflowing rayon's worker stacks.
+    #[cfg_attr(debug_assertions, inline)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
     fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
         p: &Points<L>,
