@@ -42,9 +42,13 @@
 //!   ±2⁴⁰). So each term is below 2¹²⁰ in magnitude and finite, no sum can be
 //!   ∞ − ∞, and finite input always gives finite colors: without clamping, a sum that
 //!   overflows saturates at ±`f32::MAX`. No realistic scene comes near these limits (a
-//!   normal 1.2 long raised to shininess 128 gives 1.3e10). Below them, a factor smaller
-//!   than `f32::MIN_POSITIVE` may be flushed to zero by a SIMD implementation; times the
-//!   other factors' limits that changes a term by less than 1e-14.
+//!   normal 1.2 long raised to shininess 128 gives 1.3e10).
+//! - **Tiny factors may be flushed** (this path never does): an implementation may take
+//!   an attenuation, a spot factor or a specular power below [`FLUSH_LIMIT`] (2⁻⁶³ ≈
+//!   1.1e-19) as exactly 0. The SIMD kernel does, so that no product of two factors is
+//!   ever a subnormal number (each costs a ~100-cycle microcode assist on x86 cores).
+//!   The change to a term is below 2⁻⁶³ times the product of its other factors: below
+//!   1.1e-19 in any scene whose colors, attenuation and normal length are at most 1.
 //! - **Non-finite input gives NaN**: a point whose position or normal (or, with color
 //!   material, color) holds a NaN or an infinity gets NaN in every channel of every color
 //!   [`shade`] returns, clamped or not (its [`terms`] are unspecified). In the slice
@@ -195,6 +199,12 @@ pub const DEFAULT_COLOR: Vec4 = Vec4::ONE;
 /// attenuation, n⊙VP and the specular power never exceed it, nor a color product its
 /// magnitude, so every term stays below 2¹²⁰ and finite.
 pub const FACTOR_LIMIT: f32 = 1_099_511_627_776.0;
+
+/// The flush limit, 2⁻⁶³ ≈ 1.08e-19: an implementation may take an attenuation, spot
+/// factor or specular power below it as 0 (see the module docs). It is the largest power of
+/// two whose square, 2⁻¹²⁶, is still a normal f32, so the product of two factors that were
+/// not flushed is never subnormal.
+pub const FLUSH_LIMIT: f32 = 1.0 / 9_223_372_036_854_775_808.0;
 
 /// A color product saturated to ±[`FACTOR_LIMIT`] (it may have overflowed to ±∞).
 pub(crate) fn saturate_product(c: Vec3) -> Vec3 {

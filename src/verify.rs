@@ -85,6 +85,11 @@
 //! Every check reports which rule it used ([`Verdict::Within`] or [`Verdict::AtStep`]), and
 //! [`Report::at_step`] counts the values accepted at a step.
 //!
+//! **3. Flushed factors.** An attenuation, a spot factor or a specular power that may be
+//! below [`FLUSH_LIMIT`] (the low end of its range is) may also be exactly 0, and the
+//! terms downstream are checked with that factor's range reaching down to 0. It lets an
+//! implementation keep subnormal numbers out of its arithmetic (the crate's kernel does).
+//!
 //! **Final colors.** A color channel is a sum, base + Σ_i terms, then clamped. Each term
 //! contributes its range (above) widened by 1e-5 of its magnitude, so under cancellation
 //! (negative colors) the relative tolerance applies to the magnitudes summed, as it must
@@ -98,7 +103,8 @@
 
 use crate::drivers::{AosPoints, ColorOutput, PointSource};
 use crate::reference::{
-    self, FACTOR_LIMIT, FaceColors, FaceTerms, LightTerms, Terms, saturate_product,
+    self, FACTOR_LIMIT, FLUSH_LIMIT, FaceColors, FaceTerms, LightTerms, Terms,
+    saturate_product,
 };
 use crate::state::{Face, Light, LightingState, Material, StateError};
 use core::fmt;
@@ -601,6 +607,19 @@ impl Range {
         }
     }
 
+    /// Reaching down to 0 where the low end is below [`FLUSH_LIMIT`] (rule 3): a factor
+    /// that small may be flushed.
+    fn or_flushed(self) -> Self {
+        Self {
+            lo: if self.lo < FLUSH_LIMIT {
+                self.lo.min(0.0)
+            } else {
+                self.lo
+            },
+            hi: self.hi,
+        }
+    }
+
     fn add(self, o: Range) -> Self {
         Self {
             lo: self.lo + o.lo,
@@ -908,7 +927,8 @@ impl LightRanges {
                 .max0()
                 .pow(light.spot_exponent)
                 .hull(Range::exact(r.spot))
-        };
+        }
+        .or_flushed();
         let n_dot_vp_signed = Range::around(r.n_dot_vp_signed, mul0(n, UNIT_VECTOR_ERROR));
         let n_dot_vp = n_dot_vp_signed
             .max0()
@@ -926,9 +946,9 @@ impl LightRanges {
         } else if shininess == 0.0 {
             Range::exact(1.0)
         } else {
-            n_dot_h.pow(shininess).saturate()
+            n_dot_h.pow(shininess).saturate().or_flushed()
         };
-        let attenuation = Range::exact(r.attenuation);
+        let attenuation = Range::exact(r.attenuation).or_flushed();
         let scale = attenuation.mul(spot);
         let [pa, pd, ps] = products(fc, light);
         let colored = |k: Range, p: Vec3, got: Vec3| {
