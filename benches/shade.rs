@@ -159,5 +159,87 @@ fn memory(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, shade, memory);
+/// The generator's points of one scenario with every point removed whose reference terms
+/// hold a factor or product in (0, 2^-40): with every nonzero factor at least 2^-40, no
+/// kernel without flushing produces a subnormal on them (the powers' squaring chains
+/// included), so the set shows the speed of the kernel's instructions alone.
+fn smooth_points(state: &gl_lighting::LightingState, n: usize) -> Vec<Vertex> {
+    let tiny = |x: f32| x != 0.0 && x.abs() < 1.0 / (1u64 << 40) as f32;
+    let shininess = state.material.shininess;
+    gl_lighting::scenarios::VertexGenerator::BENCH
+        .iter()
+        .filter(|v| {
+            let t = reference::terms(state, Vec3::from(v.position), Vec3::from(v.normal));
+            let faces = core::iter::once(&t.front).chain(t.back.as_ref());
+            !faces.flat_map(|f| &f.lights).any(|l| {
+                let products = [l.ambient, l.diffuse, l.specular];
+                [l.attenuation, l.spot, l.n_dot_vp, l.n_dot_h.powf(shininess)]
+                    .into_iter()
+                    .chain(products.iter().flat_map(|p| p.to_array()))
+                    .any(tiny)
+            })
+        })
+        .take(n)
+        .collect()
+}
+
+/// `data/{scenario}/4096/{generator,smooth}`: the same driver on the generator's points
+/// and on [`smooth_points`]; equal speeds show the kernel's cost does not depend on the
+/// data (no subnormal arithmetic).
+fn data(c: &mut Criterion) {
+    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let n = 4096;
+    let generator = file.generator.vertices(n);
+    let mut out = vec![Vec4::ZERO; n];
+    for scenario in &file.scenarios {
+        let shader = scenario.shader().expect("the bench states are valid");
+        let smooth = smooth_points(&scenario.state, n);
+        let mut group = c.benchmark_group(format!("data/{}/{n}", scenario.name));
+        group.throughput(Throughput::Elements(n as u64));
+        configure(&mut group, n);
+        for (name, points) in [("generator", &generator), ("smooth", &smooth)] {
+            group.bench_function(name, |b| {
+                b.iter(|| shader.shade(black_box(&points[..]), &mut out[..]))
+            });
+        }
+        group.finish();
+    }
+    black_box(&out);
+}
+
+/// `prepare/{scenario}`: `Shader::new` (validation and preparation); `small/{scenario}/{n}`
+/// for n = 4, 16, 64: a fresh `Shader` and one draw of n points, as a GL emulation layer
+/// does when the state changes between small draws.
+fn prepare(c: &mut Criterion) {
+    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let vertices = file.generator.vertices(64);
+    let mut out = vec![Vec4::ZERO; 64];
+    let mut group = c.benchmark_group("prepare");
+    if quick() {
+        configure(&mut group, 0);
+    }
+    for scenario in &file.scenarios {
+        group.bench_function(&scenario.name, |b| {
+            b.iter(|| Shader::new(black_box(&scenario.state)))
+        });
+    }
+    group.finish();
+    for scenario in &file.scenarios {
+        let mut group = c.benchmark_group(format!("small/{}", scenario.name));
+        configure(&mut group, 0);
+        for n in [4, 16, 64] {
+            group.throughput(Throughput::Elements(n as u64));
+            group.bench_function(n.to_string(), |b| {
+                b.iter(|| {
+                    let shader = Shader::new(black_box(&scenario.state)).expect("valid");
+                    shader.shade(&vertices[..n], &mut out[..n])
+                })
+            });
+        }
+        group.finish();
+    }
+    black_box(&out);
+}
+
+criterion_group!(benches, shade, data, prepare, memory);
 criterion_main!(benches);

@@ -9,7 +9,9 @@
 //! spot factor and, with an infinite viewer, the constant halfway vector. The kernel (`kernel`) then does only per-point work.
 
 use crate::kernel::math::Exponent;
-use crate::reference::{FACTOR_LIMIT, cos_cutoff, normalize_or_zero, saturate_product};
+use crate::reference::{
+    FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product,
+};
 use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
 use glam::{Vec3, Vec4Swizzles};
 
@@ -24,8 +26,9 @@ use glam::{Vec3, Vec4Swizzles};
 pub struct Shader {
     pub(crate) state: LightingState,
     pub(crate) lights: Vec<PreparedLight>,
-    /// The front face, then the back face with two-sided lighting.
-    pub(crate) faces: Vec<PreparedFace>,
+    /// The front face, then the back face (a copy of the front without two-sided lighting).
+    pub(crate) faces: [PreparedFace; 2],
+    pub(crate) two_sided: bool,
     pub(crate) local_viewer: bool,
     pub(crate) separate_specular: bool,
     pub(crate) clamp_vertex_color: bool,
@@ -137,11 +140,8 @@ impl Shader {
                 shininess: Exponent::new(material.shininess),
             }
         };
-        let faces: Vec<PreparedFace> = if two_side {
-            vec![face(0), face(1)]
-        } else {
-            vec![face(0)]
-        };
+        let front = face(0);
+        let faces = [front.clone(), if two_side { face(1) } else { front }];
         let lights = state
             .lights
             .iter()
@@ -169,7 +169,7 @@ impl Shader {
                             let t = (-vp).dot(c.direction);
                             let margin = t - c.cos_cutoff;
                             let spot = if margin >= 0.0 {
-                                t.max(0.0).powf(c.exponent_value)
+                                flushed(t.max(0.0).powf(c.exponent_value))
                             } else {
                                 0.0
                             };
@@ -184,17 +184,18 @@ impl Shader {
                         spot_cone_margin,
                     }
                 } else {
-                    let attenuation = if l.linear_attenuation == 0.0
-                        && l.quadratic_attenuation == 0.0
-                    {
-                        Attenuation::Constant(1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT))
-                    } else {
-                        Attenuation::Distance {
-                            k0: l.constant_attenuation,
-                            k1: l.linear_attenuation,
-                            k2: l.quadratic_attenuation,
-                        }
-                    };
+                    let attenuation =
+                        if l.linear_attenuation == 0.0 && l.quadratic_attenuation == 0.0 {
+                            Attenuation::Constant(flushed(
+                                1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT),
+                            ))
+                        } else {
+                            Attenuation::Distance {
+                                k0: l.constant_attenuation,
+                                k1: l.linear_attenuation,
+                                k2: l.quadratic_attenuation,
+                            }
+                        };
                     LightGeometry::Positional {
                         position: l.position.xyz() / l.position.w,
                         attenuation,
@@ -204,10 +205,7 @@ impl Shader {
                 PreparedLight {
                     geometry,
                     color,
-                    products: [
-                        product(&faces[0].material),
-                        product(&faces[faces.len() - 1].material),
-                    ],
+                    products: [product(&faces[0].material), product(&faces[1].material)],
                 }
             })
             .collect();
@@ -215,6 +213,7 @@ impl Shader {
             state: state.clone(),
             lights,
             faces,
+            two_sided: two_side,
             local_viewer: state.light_model.local_viewer,
             separate_specular: state.light_model.separate_specular(),
             clamp_vertex_color: state.clamp_vertex_color,
@@ -231,6 +230,12 @@ impl Shader {
     pub fn uses_point_colors(&self) -> bool {
         self.state.color_material.is_some()
     }
+}
+
+/// A factor below [`FLUSH_LIMIT`] taken as 0, as the kernel takes the factors it computes
+/// per point.
+fn flushed(x: f32) -> f32 {
+    if x < FLUSH_LIMIT { 0.0 } else { x }
 }
 
 /// The instruction set the SIMD kernel was compiled for.

@@ -298,13 +298,16 @@ impl LightingState {
 
     /// Checks every value against OpenGL's rules; see [`StateError`] for what is rejected.
     pub fn validate(&self) -> Result<(), StateError> {
-        check_vec4("light_model.ambient", self.light_model.ambient)?;
-        check_material("material", &self.material)?;
+        check_vec4(
+            &FieldPath::Name("light_model.ambient"),
+            self.light_model.ambient,
+        )?;
+        check_material(&FieldPath::Name("material"), &self.material)?;
         if let Some(back) = &self.back_material {
-            check_material("back_material", back)?;
+            check_material(&FieldPath::Name("back_material"), back)?;
         }
         for (i, light) in self.lights.iter().enumerate() {
-            check_light(&format!("lights[{i}]"), light)?;
+            check_light(&FieldPath::Light(i), light)?;
         }
         Ok(())
     }
@@ -359,15 +362,47 @@ impl fmt::Display for StateError {
 
 impl std::error::Error for StateError {}
 
-fn error(field: impl Into<String>, value: impl fmt::Display, kind: StateErrorKind) -> StateError {
+/// Where a checked value sits, as a scene file spells it (`lights[2].spot_cutoff`), formatted
+/// only when the value is rejected: validating a good state builds no string.
+#[derive(Clone, Copy, Debug)]
+enum FieldPath<'a> {
+    /// A top-level name such as `material`.
+    Name(&'static str),
+    /// `lights[i]`.
+    Light(usize),
+    /// `parent.name`.
+    Member(&'a FieldPath<'a>, &'static str),
+    /// `parent[i]`, a vector component.
+    Component(&'a FieldPath<'a>, usize),
+}
+
+impl<'a> FieldPath<'a> {
+    fn member(&'a self, name: &'static str) -> Self {
+        FieldPath::Member(self, name)
+    }
+}
+
+impl fmt::Display for FieldPath<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FieldPath::Name(name) => f.write_str(name),
+            FieldPath::Light(i) => write!(f, "lights[{i}]"),
+            FieldPath::Member(parent, name) => write!(f, "{parent}.{name}"),
+            FieldPath::Component(parent, i) => write!(f, "{parent}[{i}]"),
+        }
+    }
+}
+
+#[cold]
+fn error(field: &FieldPath<'_>, value: impl fmt::Display, kind: StateErrorKind) -> StateError {
     StateError {
-        field: field.into(),
+        field: field.to_string(),
         value: value.to_string(),
         kind,
     }
 }
 
-fn check_finite(field: &str, value: f32) -> Result<(), StateError> {
+fn check_finite(field: &FieldPath<'_>, value: f32) -> Result<(), StateError> {
     if value.is_finite() {
         Ok(())
     } else {
@@ -375,21 +410,26 @@ fn check_finite(field: &str, value: f32) -> Result<(), StateError> {
     }
 }
 
-fn check_vec4(field: &str, v: Vec4) -> Result<(), StateError> {
-    for (i, c) in v.to_array().into_iter().enumerate() {
-        check_finite(&format!("{field}[{i}]"), c)?;
+/// Checks every component of a vector, naming the first non-finite one.
+fn check_components(field: &FieldPath<'_>, components: &[f32]) -> Result<(), StateError> {
+    if components.iter().all(|c| c.is_finite()) {
+        return Ok(());
+    }
+    for (i, &c) in components.iter().enumerate() {
+        check_finite(&FieldPath::Component(field, i), c)?;
     }
     Ok(())
 }
 
-fn check_vec3(field: &str, v: Vec3) -> Result<(), StateError> {
-    for (i, c) in v.to_array().into_iter().enumerate() {
-        check_finite(&format!("{field}[{i}]"), c)?;
-    }
-    Ok(())
+fn check_vec4(field: &FieldPath<'_>, v: Vec4) -> Result<(), StateError> {
+    check_components(field, &v.to_array())
 }
 
-fn check_0_128(field: &str, value: f32) -> Result<(), StateError> {
+fn check_vec3(field: &FieldPath<'_>, v: Vec3) -> Result<(), StateError> {
+    check_components(field, &v.to_array())
+}
+
+fn check_0_128(field: &FieldPath<'_>, value: f32) -> Result<(), StateError> {
     check_finite(field, value)?;
     if (0.0..=128.0).contains(&value) {
         Ok(())
@@ -398,26 +438,26 @@ fn check_0_128(field: &str, value: f32) -> Result<(), StateError> {
     }
 }
 
-fn check_material(path: &str, m: &Material) -> Result<(), StateError> {
-    check_vec4(&format!("{path}.ambient"), m.ambient)?;
-    check_vec4(&format!("{path}.diffuse"), m.diffuse)?;
-    check_vec4(&format!("{path}.specular"), m.specular)?;
-    check_vec4(&format!("{path}.emission"), m.emission)?;
-    check_0_128(&format!("{path}.shininess"), m.shininess)
+fn check_material(path: &FieldPath<'_>, m: &Material) -> Result<(), StateError> {
+    check_vec4(&path.member("ambient"), m.ambient)?;
+    check_vec4(&path.member("diffuse"), m.diffuse)?;
+    check_vec4(&path.member("specular"), m.specular)?;
+    check_vec4(&path.member("emission"), m.emission)?;
+    check_0_128(&path.member("shininess"), m.shininess)
 }
 
-fn check_light(path: &str, l: &Light) -> Result<(), StateError> {
-    check_vec4(&format!("{path}.ambient"), l.ambient)?;
-    check_vec4(&format!("{path}.diffuse"), l.diffuse)?;
-    check_vec4(&format!("{path}.specular"), l.specular)?;
-    check_vec4(&format!("{path}.position"), l.position)?;
-    check_vec3(&format!("{path}.spot_direction"), l.spot_direction)?;
-    check_0_128(&format!("{path}.spot_exponent"), l.spot_exponent)?;
-    let cutoff_field = format!("{path}.spot_cutoff");
+fn check_light(path: &FieldPath<'_>, l: &Light) -> Result<(), StateError> {
+    check_vec4(&path.member("ambient"), l.ambient)?;
+    check_vec4(&path.member("diffuse"), l.diffuse)?;
+    check_vec4(&path.member("specular"), l.specular)?;
+    check_vec4(&path.member("position"), l.position)?;
+    check_vec3(&path.member("spot_direction"), l.spot_direction)?;
+    check_0_128(&path.member("spot_exponent"), l.spot_exponent)?;
+    let cutoff_field = path.member("spot_cutoff");
     check_finite(&cutoff_field, l.spot_cutoff)?;
     if !((0.0..=90.0).contains(&l.spot_cutoff) || l.spot_cutoff == 180.0) {
         return Err(error(
-            cutoff_field,
+            &cutoff_field,
             l.spot_cutoff,
             StateErrorKind::BadSpotCutoff,
         ));
@@ -428,10 +468,10 @@ fn check_light(path: &str, l: &Light) -> Result<(), StateError> {
         ("quadratic_attenuation", l.quadratic_attenuation),
     ];
     for (name, value) in k {
-        let field = format!("{path}.{name}");
+        let field = path.member(name);
         check_finite(&field, value)?;
         if value < 0.0 {
-            return Err(error(field, value, StateErrorKind::NegativeAttenuation));
+            return Err(error(&field, value, StateErrorKind::NegativeAttenuation));
         }
     }
     if !l.is_directional() && k.iter().all(|&(_, v)| v == 0.0) {
@@ -443,7 +483,7 @@ fn check_light(path: &str, l: &Light) -> Result<(), StateError> {
     }
     if l.is_spot() && l.spot_direction == Vec3::ZERO {
         return Err(error(
-            format!("{path}.spot_direction"),
+            &path.member("spot_direction"),
             "[0, 0, 0]",
             StateErrorKind::ZeroSpotDirection,
         ));

@@ -103,8 +103,7 @@
 
 use crate::drivers::{AosPoints, ColorOutput, PointSource};
 use crate::reference::{
-    self, FACTOR_LIMIT, FLUSH_LIMIT, FaceColors, FaceTerms, LightTerms, Terms,
-    saturate_product,
+    self, FACTOR_LIMIT, FLUSH_LIMIT, FaceColors, FaceTerms, LightTerms, Terms, saturate_product,
 };
 use crate::state::{Face, Light, LightingState, Material, StateError};
 use core::fmt;

@@ -10,7 +10,7 @@
 //! operations every `wide` backend has (SSE2 included).
 
 use super::simd::Lanes;
-use crate::reference::FACTOR_LIMIT;
+use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 
 /// `1 / sqrt(x)` to within about one ulp, for normal, finite `x > 0`.
 ///
@@ -26,9 +26,6 @@ pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
     let correction = (half_x * y).mul_neg_add(y, L::splat(0.5));
     y.mul_add(correction, y)
 }
-
-/// 2⁻⁶⁴, exactly.
-pub(crate) const TWO_POW_MINUS_64: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
 /// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
 #[inline(always)]
@@ -86,9 +83,8 @@ fn log2<L: Lanes>(x: L) -> L {
     y.mul_add(log2e, f.mul_add(log2e, e))
 }
 
-/// `2^x` for x in [-150, 41], subnormal results included: the power of two is built as
-/// 2^(n+64) and the result scaled by 2^-64 at the end, so that results below 2^-126 underflow
-/// gradually (as the reference's `powf` does) instead of flushing to 0.
+/// `2^x` for x in [-64, 41]: every result is a normal f32, so no subnormal ever enters the
+/// arithmetic (callers flush what would be smaller, see [`Exponent`]).
 #[inline(always)]
 fn exp2<L: Lanes>(x: L) -> L {
     // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
@@ -102,37 +98,68 @@ fn exp2<L: Lanes>(x: L) -> L {
         .mul_add(f, c(4))
         .mul_add(f2, c(5).mul_add(f, L::splat(1.0)));
     let high = c(0).mul_add(f2, c(1).mul_add(f, c(2)));
-    let scaled = L::two_to_the(shifted + L::splat(64.0));
-    high.mul_add(f2 * f2, low) * scaled * L::splat(TWO_POW_MINUS_64)
+    high.mul_add(f2 * f2, low) * L::two_to_the(shifted)
 }
 
-/// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1).
+/// `x^s` for x >= 0 and a uniform exponent s > 0 (callers handle s = 0, where 0^0 = 1),
+/// with `x < floor` flushed to 0 (`floor` = [`flush_floor`]`(s)`).
 ///
-/// Subnormal x is rescaled so it stays exact; x = 0 gives exactly 0; results saturate at
-/// [`FACTOR_LIMIT`] (the reference path's rule), and subnormal results stay subnormal.
+/// Subnormal x (when the floor lets it through, for s < 0.43) is rescaled so it stays
+/// exact; results saturate at [`FACTOR_LIMIT`] (the reference path's rule).
 #[inline(always)]
-pub(crate) fn pow<L: Lanes>(x: L, s: f32) -> L {
-    let positive = x.simd_gt(L::splat(0.0));
+pub(crate) fn pow<L: Lanes>(x: L, s: f32, floor: f32) -> L {
+    let kept = x.simd_ge(L::splat(floor));
     let tiny = x.simd_lt(L::splat(f32::MIN_POSITIVE));
     let x_scaled = tiny.select(x * L::splat(16_777_216.0), x);
     let log = log2(x_scaled) - (tiny & L::splat(24.0));
-    // Anything from 2^41 up saturates, so the exponent need not go higher.
+    // Anything from 2^41 up saturates, so the exponent need not go higher; a kept x has
+    // s·log2(x) >= -63 (up to rounding), and a flushed one is masked below.
     let e = (log * L::splat(s))
-        .fast_max(L::splat(-150.0))
+        .fast_max(L::splat(-64.0))
         .fast_min(L::splat(41.0));
-    exp2(e).fast_min(L::splat(FACTOR_LIMIT)) & positive
+    exp2(e).fast_min(L::splat(FACTOR_LIMIT)) & kept
+}
+
+/// The base below which x^s is flushed to 0: the largest f32 `floor` with floor^s below
+/// [`FLUSH_LIMIT`] rounded up to the next f32, i.e. x < floor implies x^s < `FLUSH_LIMIT`,
+/// which is what the verification rules allow to be 0. Never 0 itself, so that 0^s = 0 is
+/// a flushed lane too.
+pub(crate) fn flush_floor(s: f32) -> f32 {
+    let exact = f64::from(FLUSH_LIMIT).powf(1.0 / f64::from(s));
+    let mut floor = exact as f32;
+    // Rounded to nearest, the f32 may lie above the exact root: step down so that every
+    // flushed x is below it.
+    if f64::from(floor) > exact {
+        floor = floor.next_down();
+    }
+    floor.max(f32::from_bits(1))
 }
 
 /// A uniform exponent (shininess or spot exponent), classified once when the state is
 /// prepared so the kernel runs the cheapest exact-enough power for it.
+///
+/// Every power flushes bases whose result would be below [`FLUSH_LIMIT`] to 0 (a rule of
+/// the verification toolkit): with the base at least `floor`, every intermediate of the
+/// squaring chain and every product the result enters is a normal number, so the kernel
+/// never takes a subnormal-operand microcode assist on ordinary data.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Exponent {
     /// x^0 = 1, including 0^0 (the crate's decided rule).
     Zero,
     /// A whole exponent: repeated squaring, a handful of multiplies instead of a log/exp pair.
-    Integer(u32),
+    Integer {
+        /// The exponent.
+        n: u32,
+        /// Bases below it are flushed ([`flush_floor`]).
+        floor: f32,
+    },
     /// Anything else in (0, 128]: [`pow`].
-    General(f32),
+    General {
+        /// The exponent.
+        s: f32,
+        /// Bases below it are flushed ([`flush_floor`]).
+        floor: f32,
+    },
 }
 
 impl Exponent {
@@ -141,25 +168,32 @@ impl Exponent {
         if s == 0.0 {
             Exponent::Zero
         } else if s.fract() == 0.0 && s <= 128.0 {
-            Exponent::Integer(s as u32)
+            Exponent::Integer {
+                n: s as u32,
+                floor: flush_floor(s),
+            }
         } else {
-            Exponent::General(s)
+            Exponent::General {
+                s,
+                floor: flush_floor(s),
+            }
         }
     }
 
-    /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`].
+    /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`], flushed to 0 below [`FLUSH_LIMIT`].
     #[inline(always)]
     pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
         match self {
             Exponent::Zero => L::splat(1.0),
-            Exponent::Integer(n) => powi(x, n),
-            Exponent::General(s) => pow(x, s),
+            Exponent::Integer { n, floor } => powi(x & x.simd_ge(L::splat(floor)), n),
+            Exponent::General { s, floor } => pow(x, s, floor),
         }
     }
 }
 
 /// `x^n` by repeated squaring, saturating at [`FACTOR_LIMIT`]. Its relative error is at most
-/// about n/2 ulp, inside the s·2.4e-7 the accuracy rules allow a power term.
+/// about n/2 ulp, inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush
+/// small bases first, so that no square in the chain is subnormal.
 #[inline(always)]
 fn powi<L: Lanes>(x: L, n: u32) -> L {
     // Skip the trailing zero bits first, so the common powers of two are pure squaring.
@@ -229,7 +263,7 @@ mod tests {
             for i in 0..=100_000 {
                 let x = i as f32 / 100_000.0;
                 let exact = f64::from(x).powf(f64::from(s));
-                let got = f64::from(lanes(|v| pow(v, s), x));
+                let got = f64::from(lanes(|v| pow(v, s, flush_floor(s)), x));
                 if exact >= 0.05 {
                     near_one = near_one.max(rel(got, exact));
                 } else if exact >= 1e-6 {
@@ -272,7 +306,7 @@ mod tests {
             for i in 0..=20_000 {
                 let x = i as f32 / 20_000.0;
                 let exact = f64::from(x).powi(n as i32);
-                let got = f64::from(lanes(|v| Exponent::Integer(n).pow(v), x));
+                let got = f64::from(lanes(|v| Exponent::new(n as f32).pow(v), x));
                 let err = if exact < 1e-6 {
                     (got - exact).abs()
                 } else {
@@ -288,28 +322,81 @@ mod tests {
             worst_scaled < 1.0,
             "powi error {worst:e} exceeds n x 2.4e-7"
         );
-        assert_eq!(lanes(|v| Exponent::Integer(128).pow(v), 2.0), FACTOR_LIMIT);
-        assert_eq!(lanes(|v| Exponent::Integer(39).pow(v), 2.0), 2f32.powi(39));
+        assert_eq!(lanes(|v| Exponent::new(128.0).pow(v), 2.0), FACTOR_LIMIT);
+        assert_eq!(lanes(|v| Exponent::new(39.0).pow(v), 2.0), 2f32.powi(39));
         assert_eq!(Exponent::new(0.0), Exponent::Zero);
-        assert_eq!(Exponent::new(32.0), Exponent::Integer(32));
-        assert_eq!(Exponent::new(2.5), Exponent::General(2.5));
+        assert!(matches!(
+            Exponent::new(32.0),
+            Exponent::Integer { n: 32, .. }
+        ));
+        assert!(matches!(Exponent::new(2.5), Exponent::General { s, .. } if s == 2.5));
     }
 
     #[test]
     fn pow_edges() {
-        assert_eq!(lanes(|v| pow(v, 5.0), 0.0), 0.0);
-        assert_eq!(lanes(|v| pow(v, 0.01), 0.0), 0.0);
-        assert_eq!(lanes(|v| pow(v, 128.0), 1.0), 1.0);
+        assert_eq!(lanes(|v| pow(v, 5.0, flush_floor(5.0)), 0.0), 0.0);
+        assert_eq!(lanes(|v| pow(v, 0.01, flush_floor(0.01)), 0.0), 0.0);
+        assert_eq!(lanes(|v| pow(v, 128.0, flush_floor(128.0)), 1.0), 1.0);
         // Subnormal bases stay accurate even with a tiny exponent.
         let x = 1e-40f32;
         let exact = f64::from(x).powf(0.01);
-        assert!(rel(f64::from(lanes(|v| pow(v, 0.01), x)), exact) < 1e-6);
+        assert!(
+            rel(
+                f64::from(lanes(|v| pow(v, 0.01, flush_floor(0.01)), x)),
+                exact
+            ) < 1e-6
+        );
         // Large results saturate at FACTOR_LIMIT; just below it the result is still exact.
-        assert_eq!(lanes(|v| pow(v, 128.0), 1e3), FACTOR_LIMIT);
-        assert_eq!(lanes(|v| pow(v, 40.5), 2.0), FACTOR_LIMIT);
+        assert_eq!(
+            lanes(|v| pow(v, 128.0, flush_floor(128.0)), 1e3),
+            FACTOR_LIMIT
+        );
+        assert_eq!(
+            lanes(|v| pow(v, 40.5, flush_floor(40.5)), 2.0),
+            FACTOR_LIMIT
+        );
         let (x, s) = (1.3f32, 105.5f32);
         let exact = f64::from(x).powf(f64::from(s));
         assert!(exact < f64::from(FACTOR_LIMIT) && exact > 1e12);
-        assert!(rel(f64::from(lanes(|v| pow(v, s), x)), exact) < 1e-5);
+        assert!(rel(f64::from(lanes(|v| pow(v, s, flush_floor(s)), x)), exact) < 1e-5);
+    }
+
+    /// The flush floor by hand: 2^-63 = (2^-1)^63 = (2^-0.5)^126, so for s = 63 the floor is
+    /// 0.5 and for s = 126 it is the largest f32 not above sqrt(1/2).
+    #[test]
+    fn flush_floors() {
+        assert_eq!(flush_floor(63.0), 0.5);
+        assert_eq!(flush_floor(1.0), FLUSH_LIMIT);
+        let root_half = core::f32::consts::FRAC_1_SQRT_2;
+        let expected = if f64::from(root_half) > 0.5f64.sqrt() {
+            root_half.next_down()
+        } else {
+            root_half
+        };
+        assert_eq!(flush_floor(126.0), expected);
+        // Below 63/149 the root underflows: the floor is the smallest subnormal, so only 0
+        // is flushed.
+        assert_eq!(flush_floor(0.01), f32::from_bits(1));
+    }
+
+    /// Every power is 0 or at least about FLUSH_LIMIT: never subnormal, for any base in
+    /// [0, 1] and any exponent; and a base just below the floor is flushed while the
+    /// floor itself is kept.
+    #[test]
+    fn powers_are_never_subnormal() {
+        let exponents = (1..=512).map(|i| i as f32 / 4.0).chain([0.3, 0.5, 1.5]);
+        for s in exponents {
+            let e = Exponent::new(s);
+            let floor = flush_floor(s);
+            let kept = lanes(|v| e.pow(v), floor);
+            assert!(kept >= FLUSH_LIMIT * 0.99, "s = {s}: floor^s = {kept:e}");
+            assert_eq!(lanes(|v| e.pow(v), floor.next_down()), 0.0, "s = {s}");
+            let mut x = 0.0f32;
+            while x <= 1.0 {
+                let got = lanes(|v| e.pow(v), x);
+                assert!(got == 0.0 || got >= f32::MIN_POSITIVE, "{x}^{s} = {got:e}");
+                x += 1.0 / 4096.0;
+            }
+        }
     }
 }

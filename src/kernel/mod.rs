@@ -14,7 +14,7 @@ pub(crate) mod lanes;
 pub(crate) mod math;
 pub(crate) mod simd;
 
-use crate::reference::{FACTOR_LIMIT, FaceTerms, LightTerms, Terms};
+use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
@@ -429,13 +429,15 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
                     let d2 = len2.fast_min(max);
                     let denominator =
                         L::splat(k2).mul_add(d2, L::splat(k1).mul_add(d, L::splat(k0)));
-                    // The estimate flushes results below 2^-126 to 0 (a denominator above
-                    // 2^126); computed as 2^-64 / (2^-64 x) the subnormal results survive.
-                    let scale = L::splat(math::TWO_POW_MINUS_64);
+                    // Attenuations below FLUSH_LIMIT (a denominator above 2^63) are flushed
+                    // to 0, so the reciprocal never sees a denominator it would turn
+                    // into a subnormal.
+                    let flush = L::splat(1.0 / FLUSH_LIMIT);
+                    let kept = denominator.simd_le(flush);
                     let denominator = denominator
                         .fast_max(L::splat(1.0 / FACTOR_LIMIT))
-                        .fast_min(max);
-                    math::recip(denominator * scale) * scale
+                        .fast_min(flush);
+                    math::recip(denominator) & kept
                 }
             };
             let (spot, spot_cone_margin) = match cone {
@@ -637,13 +639,13 @@ impl Shader {
         mut emit: impl FnMut(usize, BatchColors),
     ) {
         let p = Points::<L>::from_batches(batches);
-        let [front, back] = match (self.faces.len(), self.state.color_material.is_some()) {
-            (2, true) => self.accumulate::<_, 2, true>(&p),
-            (2, false) => self.accumulate::<_, 2, false>(&p),
-            (_, true) => self.accumulate::<_, 1, true>(&p),
-            (_, false) => self.accumulate::<_, 1, false>(&p),
+        let [front, back] = match (self.two_sided, self.state.color_material.is_some()) {
+            (true, true) => self.accumulate::<_, 2, true>(&p),
+            (true, false) => self.accumulate::<_, 2, false>(&p),
+            (false, true) => self.accumulate::<_, 1, true>(&p),
+            (false, false) => self.accumulate::<_, 1, false>(&p),
         };
-        let two_sided = self.faces.len() == 2;
+        let two_sided = self.two_sided;
         for k in 0..L::BATCHES {
             emit(
                 k,
@@ -667,9 +669,9 @@ impl Shader {
             base: [(Vec3::ZERO, 0.0); 16],
         };
         let p = Points::<f32x8>::from_batches(core::slice::from_ref(batch));
-        match self.faces.len() {
-            2 => self.run::<_, _, 2, true>(&p, &mut rec),
-            _ => self.run::<_, _, 1, true>(&p, &mut rec),
+        match self.two_sided {
+            true => self.run::<_, _, 2, true>(&p, &mut rec),
+            false => self.run::<_, _, 1, true>(&p, &mut rec),
         }
         let face = |f: usize, i: usize| FaceTerms {
             base: rec.base[f * 8 + i].0,
@@ -678,7 +680,7 @@ impl Shader {
         };
         core::array::from_fn(|i| Terms {
             front: face(0, i),
-            back: (self.faces.len() > 1).then(|| face(1, i)),
+            back: self.two_sided.then(|| face(1, i)),
             separate_specular: self.separate_specular,
             clamp_vertex_color: self.clamp_vertex_color,
         })
