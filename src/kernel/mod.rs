@@ -10,6 +10,7 @@
 //! color-material tracking), which is uniform across lanes; lane-varying decisions (the
 //! f_i gate, the spot cone, zero vectors) are masks.
 
+pub(crate) mod backend;
 pub(crate) mod lanes;
 pub(crate) mod math;
 pub(crate) mod simd;

@@ -1,0 +1,171 @@
+//! [`Lanes`] on one 256-bit AVX2 + FMA register: 8 points, one batch.
+//!
+//! Every operation is the single instruction `wide::f32x8` emits when the crate is built
+//! with AVX2 and FMA enabled at compile time (`-C target-cpu=native` on such a machine), in
+//! the same operand order, so a point shaded through this type gets bit-for-bit the colors
+//! of that build.
+//!
+//! # Safety
+//!
+//! The intrinsics below are sound only on a CPU with AVX, AVX2 and FMA. `Avx2` is
+//! crate-private, and the crate runs kernel code on it only inside functions marked
+//! `#[target_feature(enable = "avx2,fma")]` that are entered after
+//! `is_x86_feature_detected!` confirmed both features. Every method is `#[inline(always)]`
+//! so that it is compiled as part of such a function, where the intrinsics inline to one
+//! instruction each; the `unsafe` blocks below all rely on this invariant.
+
+use crate::kernel::simd::Lanes;
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, Mul, Neg, Sub};
+use wide::f32x8;
+
+/// Eight f32 lanes in one `ymm` register.
+#[derive(Clone, Copy)]
+pub(crate) struct Avx2(__m256);
+
+macro_rules! binary_ops {
+    ($($tr:ident $m:ident $intrinsic:ident),*) => {$(
+        impl $tr for Avx2 {
+            type Output = Avx2;
+            #[inline(always)]
+            fn $m(self, o: Avx2) -> Avx2 {
+                // SAFETY: AVX is available (module invariant).
+                Avx2(unsafe { $intrinsic(self.0, o.0) })
+            }
+        }
+    )*};
+}
+binary_ops!(
+    Add add _mm256_add_ps,
+    Sub sub _mm256_sub_ps,
+    Mul mul _mm256_mul_ps,
+    BitAnd bitand _mm256_and_ps
+);
+
+impl Neg for Avx2 {
+    type Output = Avx2;
+    #[inline(always)]
+    fn neg(self) -> Avx2 {
+        // Flipping the sign bit, as `wide` does: `0.0 - x` would turn -0.0 into +0.0.
+        // SAFETY: AVX is available (module invariant).
+        Avx2(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
+    }
+}
+
+/// The methods that are one intrinsic applied to `self` and the arguments, in that order.
+macro_rules! direct_methods {
+    ($($m:ident($($a:ident),*) $intrinsic:ident),* $(,)?) => {$(
+        #[inline(always)]
+        fn $m(self $(, $a: Self)*) -> Self {
+            // SAFETY: AVX, AVX2 and FMA are available (module invariant).
+            Avx2(unsafe { $intrinsic(self.0 $(, $a.0)*) })
+        }
+    )*};
+}
+
+/// Comparisons with the ordered, quiet predicates `wide` uses: false wherever a NaN is involved.
+macro_rules! compare_methods {
+    ($($m:ident $predicate:ident),* $(,)?) => {$(
+        #[inline(always)]
+        fn $m(self, o: Self) -> Self {
+            // SAFETY: AVX is available (module invariant).
+            Avx2(unsafe { _mm256_cmp_ps::<$predicate>(self.0, o.0) })
+        }
+    )*};
+}
+
+impl Lanes for Avx2 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        // SAFETY: AVX is available (module invariant).
+        Avx2(unsafe { _mm256_set1_ps(x) })
+    }
+    direct_methods!(
+        mul_add(a, b) _mm256_fmadd_ps,
+        // -(self·a) + b with one rounding: `wide`'s `mul_neg_add`.
+        mul_neg_add(a, b) _mm256_fnmadd_ps,
+        // maxps/minps return the second operand when either is NaN (and for ±0), so
+        // `x.fast_max(0)` maps NaN to 0 exactly as `wide` does.
+        fast_max(o) _mm256_max_ps,
+        fast_min(o) _mm256_min_ps,
+        sqrt() _mm256_sqrt_ps,
+        recip_estimate() _mm256_rcp_ps,
+        rsqrt_estimate() _mm256_rsqrt_ps,
+    );
+    compare_methods!(
+        simd_ge _CMP_GE_OQ,
+        simd_gt _CMP_GT_OQ,
+        simd_le _CMP_LE_OQ,
+        simd_lt _CMP_LT_OQ,
+        simd_eq _CMP_EQ_OQ,
+    );
+    #[inline(always)]
+    fn select(self, t: Self, f: Self) -> Self {
+        // SAFETY: AVX is available (module invariant).
+        Avx2(unsafe { _mm256_blendv_ps(f.0, t.0, self.0) })
+    }
+    #[inline(always)]
+    fn exponent_mantissa(self) -> (Self, Self) {
+        // The same bit tricks as the `f32x8` impl, so the results match it for every input.
+        // SAFETY: AVX and AVX2 are available (module invariant).
+        unsafe {
+            let bits = _mm256_castps_si256(self.0);
+            let exponent = _mm256_or_si256(
+                _mm256_srli_epi32::<23>(bits),
+                _mm256_set1_epi32(0x4B00_0000),
+            );
+            let exponent =
+                _mm256_sub_ps(_mm256_castsi256_ps(exponent), _mm256_set1_ps(8_388_608.0));
+            let mantissa = _mm256_or_si256(
+                _mm256_and_si256(bits, _mm256_set1_epi32(0x007F_FFFF)),
+                _mm256_set1_epi32(0x3F80_0000),
+            );
+            (Avx2(exponent), Avx2(_mm256_castsi256_ps(mantissa)))
+        }
+    }
+    #[inline(always)]
+    fn two_to_the(shifted: Self) -> Self {
+        // SAFETY: AVX and AVX2 are available (module invariant).
+        unsafe {
+            let biased = _mm256_add_epi32(_mm256_castps_si256(shifted.0), _mm256_set1_epi32(127));
+            Avx2(_mm256_castsi256_ps(_mm256_slli_epi32::<23>(biased)))
+        }
+    }
+    const BATCHES: usize = 1;
+    #[inline(always)]
+    fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
+        let lanes = get(0).to_array();
+        // SAFETY: AVX is available (module invariant); `lanes` is 8 readable f32s.
+        Avx2(unsafe { _mm256_loadu_ps(lanes.as_ptr()) })
+    }
+    #[inline(always)]
+    fn batch(self, k: usize) -> f32x8 {
+        debug_assert_eq!(k, 0);
+        let mut lanes = [0.0f32; 8];
+        // SAFETY: AVX is available (module invariant); `lanes` is 8 writable f32s.
+        unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), self.0) };
+        f32x8::from(lanes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Avx2;
+    use crate::kernel::backend::testing;
+
+    #[test]
+    fn avx2_matches_wide() {
+        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+            eprintln!("skipped: the CPU lacks AVX2 or FMA");
+            return;
+        }
+        #[target_feature(enable = "avx2,fma")]
+        fn run() {
+            testing::check_exact_ops::<Avx2>();
+            testing::check_estimates::<Avx2>(1.5 / 4096.0, true);
+            testing::check_math::<Avx2>();
+        }
+        // SAFETY: both features were detected above.
+        unsafe { run() }
+    }
+}

@@ -1,0 +1,233 @@
+//! [`Lanes`] on one 512-bit AVX-512 register: 16 points, two batches (lanes 0..8 are
+//! batch 0, lanes 8..16 batch 1).
+//!
+//! Only AVX-512F is used. Where DQ has a float-domain form of an operation (`vandps`,
+//! `vxorps`, `vpmovm2d`) the F form is the same single instruction in the integer domain,
+//! and LLVM switches to the DQ form by itself when the calling function enables DQ.
+//! Exact operations give the bits `wide::f32x8` gives; the estimates are the 14-bit
+//! `vrcp14ps`/`vrsqrt14ps`, so results after the Newton steps may differ from the
+//! 256-bit backends in the last bit.
+//!
+//! Masks are all-ones/all-zero float lanes, as [`Lanes`] requires, not `k` registers: a
+//! comparison is `vcmpps` into a `k` register expanded with a zero-masked move, and `select`
+//! is one bitwise `vpternlogd`.
+//!
+//! # Safety
+//!
+//! The intrinsics below are sound only on a CPU with AVX-512F. `Avx512` is crate-private,
+//! and the crate runs kernel code on it only inside functions marked
+//! `#[target_feature(enable = "avx512f")]` (possibly with more features) that are entered
+//! after `is_x86_feature_detected!` confirmed them. Every method is `#[inline(always)]` so
+//! that it is compiled as part of such a function, where the intrinsics inline to one
+//! instruction each; the `unsafe` blocks below all rely on this invariant.
+
+use crate::kernel::simd::Lanes;
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, Mul, Neg, Sub};
+use wide::f32x8;
+
+/// Sixteen f32 lanes in one `zmm` register.
+#[derive(Clone, Copy)]
+pub(crate) struct Avx512(__m512);
+
+/// The register's bits, for the integer-domain forms of bitwise operations.
+#[inline(always)]
+fn bits(a: Avx512) -> __m512i {
+    // SAFETY: AVX-512F is available (module invariant).
+    unsafe { _mm512_castps_si512(a.0) }
+}
+
+/// A register from its bits.
+#[inline(always)]
+fn from_bits(a: __m512i) -> Avx512 {
+    // SAFETY: AVX-512F is available (module invariant).
+    Avx512(unsafe { _mm512_castsi512_ps(a) })
+}
+
+macro_rules! binary_ops {
+    ($($tr:ident $m:ident $intrinsic:ident),*) => {$(
+        impl $tr for Avx512 {
+            type Output = Avx512;
+            #[inline(always)]
+            fn $m(self, o: Avx512) -> Avx512 {
+                // SAFETY: AVX-512F is available (module invariant).
+                Avx512(unsafe { $intrinsic(self.0, o.0) })
+            }
+        }
+    )*};
+}
+binary_ops!(Add add _mm512_add_ps, Sub sub _mm512_sub_ps, Mul mul _mm512_mul_ps);
+
+impl BitAnd for Avx512 {
+    type Output = Avx512;
+    #[inline(always)]
+    fn bitand(self, o: Avx512) -> Avx512 {
+        // SAFETY: AVX-512F is available (module invariant).
+        from_bits(unsafe { _mm512_and_si512(bits(self), bits(o)) })
+    }
+}
+
+impl Neg for Avx512 {
+    type Output = Avx512;
+    #[inline(always)]
+    fn neg(self) -> Avx512 {
+        // Flipping the sign bit, as `wide` does: `0.0 - x` would turn -0.0 into +0.0.
+        // SAFETY: AVX-512F is available (module invariant).
+        from_bits(unsafe { _mm512_xor_si512(bits(self), _mm512_set1_epi32(i32::MIN)) })
+    }
+}
+
+/// The methods that are one intrinsic applied to `self` and the arguments, in that order.
+macro_rules! direct_methods {
+    ($($m:ident($($a:ident),*) $intrinsic:ident),* $(,)?) => {$(
+        #[inline(always)]
+        fn $m(self $(, $a: Self)*) -> Self {
+            // SAFETY: AVX-512F is available (module invariant).
+            Avx512(unsafe { $intrinsic(self.0 $(, $a.0)*) })
+        }
+    )*};
+}
+
+/// Comparisons with the ordered, quiet predicates `wide` uses: false wherever a NaN is
+/// involved. The `k` mask is widened to all-ones lanes by a zero-masked move of all-ones
+/// (one instruction; LLVM emits `vpternlogd {z}` or, with DQ, `vpmovm2d`).
+macro_rules! compare_methods {
+    ($($m:ident $predicate:ident),* $(,)?) => {$(
+        #[inline(always)]
+        fn $m(self, o: Self) -> Self {
+            // SAFETY: AVX-512F is available (module invariant).
+            Avx512(unsafe {
+                let k = _mm512_cmp_ps_mask::<$predicate>(self.0, o.0);
+                _mm512_castsi512_ps(_mm512_maskz_mov_epi32(k, _mm512_set1_epi32(-1)))
+            })
+        }
+    )*};
+}
+
+impl Lanes for Avx512 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        // SAFETY: AVX-512F is available (module invariant).
+        Avx512(unsafe { _mm512_set1_ps(x) })
+    }
+    direct_methods!(
+        mul_add(a, b) _mm512_fmadd_ps,
+        // -(self·a) + b with one rounding: `wide`'s `mul_neg_add`.
+        mul_neg_add(a, b) _mm512_fnmadd_ps,
+        // vmaxps/vminps return the second operand when either is NaN (and for ±0), as the
+        // SSE and AVX forms do, so `x.fast_max(0)` maps NaN to 0 exactly as `wide` does.
+        fast_max(o) _mm512_max_ps,
+        fast_min(o) _mm512_min_ps,
+        sqrt() _mm512_sqrt_ps,
+        recip_estimate() _mm512_rcp14_ps,
+        rsqrt_estimate() _mm512_rsqrt14_ps,
+    );
+    compare_methods!(
+        simd_ge _CMP_GE_OQ,
+        simd_gt _CMP_GT_OQ,
+        simd_le _CMP_LE_OQ,
+        simd_lt _CMP_LT_OQ,
+        simd_eq _CMP_EQ_OQ,
+    );
+    #[inline(always)]
+    fn select(self, t: Self, f: Self) -> Self {
+        // Truth table 0xCA is `mask ? t : f` per bit. Unlike `blendvps`, which reads only
+        // the sign bit, this needs a true all-ones/all-zero mask, which is all the kernel
+        // passes (comparisons and ANDs of them).
+        // SAFETY: AVX-512F is available (module invariant).
+        from_bits(unsafe { _mm512_ternarylogic_epi32::<0xCA>(bits(self), bits(t), bits(f)) })
+    }
+    #[inline(always)]
+    fn exponent_mantissa(self) -> (Self, Self) {
+        // The same bit tricks as the `f32x8` impl, so the results match it for every input.
+        // SAFETY: AVX-512F is available (module invariant).
+        unsafe {
+            let bits = _mm512_castps_si512(self.0);
+            let exponent = _mm512_or_si512(
+                _mm512_srli_epi32::<23>(bits),
+                _mm512_set1_epi32(0x4B00_0000),
+            );
+            let exponent =
+                _mm512_sub_ps(_mm512_castsi512_ps(exponent), _mm512_set1_ps(8_388_608.0));
+            let mantissa = _mm512_or_si512(
+                _mm512_and_si512(bits, _mm512_set1_epi32(0x007F_FFFF)),
+                _mm512_set1_epi32(0x3F80_0000),
+            );
+            (Avx512(exponent), Avx512(_mm512_castsi512_ps(mantissa)))
+        }
+    }
+    #[inline(always)]
+    fn two_to_the(shifted: Self) -> Self {
+        // SAFETY: AVX-512F is available (module invariant).
+        from_bits(unsafe {
+            _mm512_slli_epi32::<23>(_mm512_add_epi32(bits(shifted), _mm512_set1_epi32(127)))
+        })
+    }
+    const BATCHES: usize = 2;
+    #[inline(always)]
+    fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
+        let (low, high) = (get(0).to_array(), get(1).to_array());
+        // SAFETY: AVX-512F is available (module invariant); `low` and `high` are 8 readable
+        // f32s each. The 64-bit-lane insert is F (the 32-bit-lane one is DQ) and moves the
+        // same 256 bits.
+        Avx512(unsafe {
+            let low = _mm512_castps256_ps512(_mm256_loadu_ps(low.as_ptr()));
+            let high = _mm256_castps_pd(_mm256_loadu_ps(high.as_ptr()));
+            _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castps_pd(low), high))
+        })
+    }
+    #[inline(always)]
+    fn batch(self, k: usize) -> f32x8 {
+        debug_assert!(k < 2);
+        let mut lanes = [0.0f32; 8];
+        // SAFETY: AVX-512F is available (module invariant); `lanes` is 8 writable f32s.
+        unsafe {
+            let half = if k == 0 {
+                _mm512_castps512_ps256(self.0)
+            } else {
+                _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(self.0)))
+            };
+            _mm256_storeu_ps(lanes.as_mut_ptr(), half);
+        }
+        f32x8::from(lanes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Avx512;
+    use crate::kernel::backend::testing;
+
+    /// The checks, compiled once for AVX-512F alone and once with the DQ/BW/VL forms LLVM
+    /// may substitute.
+    #[test]
+    fn avx512_matches_wide() {
+        if !is_x86_feature_detected!("avx512f") {
+            eprintln!("skipped: the CPU lacks AVX-512F");
+            return;
+        }
+        #[target_feature(enable = "avx512f")]
+        fn run_f() {
+            testing::check_exact_ops::<Avx512>();
+            testing::check_estimates::<Avx512>(1.0 / 16384.0, false);
+            testing::check_math::<Avx512>();
+        }
+        // SAFETY: AVX-512F was detected above.
+        unsafe { run_f() }
+
+        if !(is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512bw")
+            && is_x86_feature_detected!("avx512vl"))
+        {
+            eprintln!("skipped the DQ/BW/VL build: the CPU lacks one of them");
+            return;
+        }
+        #[target_feature(enable = "avx512f,avx512dq,avx512bw,avx512vl")]
+        fn run_dq() {
+            testing::check_exact_ops::<Avx512>();
+            testing::check_estimates::<Avx512>(1.0 / 16384.0, false);
+        }
+        // SAFETY: all four features were detected above.
+        unsafe { run_dq() }
+    }
+}
