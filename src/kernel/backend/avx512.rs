@@ -3,7 +3,7 @@
 //!
 //! Only AVX-512F is used. Where DQ has a float-domain form of an operation (`vandps`,
 //! `vxorps`, `vpmovm2d`) the F form is the same single instruction in the integer domain,
-//! and LLVM switches to the DQ form by itself when the calling function enables DQ.
+//! and LLVM may substitute the DQ form where the calling function enables DQ.
 //! Exact operations give the bits `wide::f32x8` gives; the estimates are the 14-bit
 //! `vrcp14ps`/`vrsqrt14ps`, so results after the Newton steps may differ from the
 //! 256-bit backends in the last bit.
@@ -89,8 +89,8 @@ macro_rules! direct_methods {
 }
 
 /// Comparisons with the ordered, quiet predicates `wide` uses: false wherever a NaN is
-/// involved. The `k` mask is widened to all-ones lanes by a zero-masked move of all-ones
-/// (one instruction; LLVM emits `vpternlogd {z}` or, with DQ, `vpmovm2d`).
+/// involved. The `k` mask is widened to all-ones lanes by a zero-masked move of all-ones,
+/// one instruction (`vpternlogd` with a zeroing mask).
 macro_rules! compare_methods {
     ($($m:ident $predicate:ident),* $(,)?) => {$(
         #[inline(always)]
