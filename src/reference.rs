@@ -343,10 +343,12 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
     }
 }
 
-/// cos(cutoff) for a cutoff in degrees, with cos(90°) exactly 0 so that a 90° cone is
-/// exactly a half-space. The prepared state uses it too, so state-only constants are
-/// bit-identical to the reference's.
-pub(crate) fn cos_cutoff(degrees: f32) -> f32 {
+/// cos(cutoff) for a cutoff in degrees, computed in f64 and rounded once, with cos(90°)
+/// exactly 0 so that a 90° cone is exactly a half-space: the value the cone test compares
+/// t with ([`LightTerms::spot_cone_margin`] is t minus it). The prepared state and the
+/// `verify` rules use it too, so state-only constants are bit-identical to the reference's.
+#[must_use]
+pub fn cos_cutoff(degrees: f32) -> f32 {
     if degrees == 90.0 {
         0.0
     } else {

@@ -96,7 +96,8 @@
 //! Non-finite values: an infinite reference value (overflow) is matched only by the same
 //! infinity, and NaN never agrees with anything.
 
-use crate::drivers::{AosPoints, ColorOutput, PointSource};
+use crate::drivers::{AosPoints, ColorOutput, LANES, PointSource};
+use crate::kernel::lanes::{BatchColors, PointBatch};
 use crate::reference::{
     self, FACTOR_LIMIT, FaceColors, FaceTerms, LightTerms, Terms, saturate_product,
 };
@@ -117,11 +118,11 @@ pub const ABSOLUTE_TOLERANCE: f32 = 1e-6;
 /// (n·ĥ)^shininess), which makes x^s near x = 1 differ by up to s·2.4e-7 relative, and the
 /// error of ĥ grows from it like 1/|h| (see the module docs).
 ///
-/// The crate's kernel does not always meet it: its unit vectors come from one Newton step
-/// on the reciprocal square root estimate (measured relative error up to 2.9e-7, always
-/// short), and at the steepest points (t or n·ĥ = 1 with exponent 128) its base can be
-/// 1 - 2⁻²² where the reference's is 1 + 2⁻²³, 3.6e-7 apart. `tests/kernel_vs_reference.rs`
-/// keeps those cases.
+/// A reciprocal square root refined by one Newton step does not meet it (relative error up
+/// to 2.9e-7, always short: at the steepest points, t or n·ĥ = 1 with exponent 128, its
+/// base can be 1 - 2⁻²² where a correctly rounded one is 1 + 2⁻²³, 3.6e-7 apart); the
+/// crate's kernel takes a second step, which removes the bias, and
+/// `tests/kernel_vs_reference.rs` keeps those points as tests.
 pub const UNIT_VECTOR_ERROR: f32 = 2.4e-7;
 
 /// How close the reference's quantity must be to a step (the f_i gate, the spot cone) for
@@ -758,15 +759,6 @@ struct LightContext<'a> {
     eye_step: bool,
 }
 
-/// cos(cutoff) as the reference computes it.
-fn cos_cutoff(degrees: f32) -> f32 {
-    if degrees == 90.0 {
-        0.0
-    } else {
-        f64::from(degrees).to_radians().cos() as f32
-    }
-}
-
 impl<'a> LightContext<'a> {
     fn new(state: &'a LightingState, index: usize, p: &PointContext) -> Self {
         let light = &state.lights[index];
@@ -782,7 +774,7 @@ impl<'a> LightContext<'a> {
         };
         Self {
             light,
-            cos_cutoff: cos_cutoff(light.spot_cutoff),
+            cos_cutoff: reference::cos_cutoff(light.spot_cutoff),
             halfway_vectors: 1.0 + f32::from(u8::from(p.local_viewer)),
             zero_step,
             eye_step: p.eye_step,
@@ -805,8 +797,8 @@ impl<'a> LightContext<'a> {
 /// reciprocal square root's length error dominates), which turns h only through its
 /// component across ĥ: [`UNIT_VECTOR_ERROR`] · sin(θ/2) / |h|, sin(θ/2) = sqrt(1 - |h|²/4).
 ///
-/// At the highlight's peak (|h| = 2) this is exactly [`UNIT_VECTOR_ERROR`], the issue's
-/// s·2.4e-7 for (n·ĥ)^s; as |h| -> 0 it grows like k·2.4e-7/|h|, and is unbounded at
+/// At the highlight's peak (|h| = 2) this is exactly [`UNIT_VECTOR_ERROR`], so (n·ĥ)^s gets
+/// the power rule's s·2.4e-7 relative; as |h| -> 0 it grows like k·2.4e-7/|h|, and is unbounded at
 /// |h| = 0, where ĥ is undefined.
 fn halfway_error(half_length: f32, k: f32) -> f32 {
     let sin = (1.0 - 0.25 * half_length * half_length).max(0.0).sqrt();
@@ -1564,6 +1556,101 @@ pub fn compare_shade_output(
         &outputs,
         false,
     )
+}
+
+/// Every output of lane `lane` of a batch result, in the order of [`ColorOutput::ALL`]
+/// (the form [`compare_point_colors`] takes).
+#[must_use]
+pub fn lane_colors(colors: &BatchColors, lane: usize) -> [Vec4; 6] {
+    ColorOutput::ALL.map(|o| o.select(colors).lane(lane))
+}
+
+/// [`compare_colors`] for points that each come with all six outputs, in the order of
+/// [`ColorOutput::ALL`] (e.g. [`lane_colors`] of a batch, or one entry per point of an
+/// implementation that lights points one at a time). `colors` must have one entry per
+/// point; a different count gives a failing report that says so.
+pub fn compare_point_colors(
+    state: &LightingState,
+    points: &[Point],
+    colors: &[[Vec4; 6]],
+) -> Report {
+    let (columns, streams) = columns_and_streams(points, colors);
+    compare_colors(state, &columns.source(), &as_outputs(&streams))
+}
+
+/// [`compare_colors`] for a batch result: lane `i` of every output against `points[i]`, for
+/// the first `points.len()` lanes (at most 8; the other lanes are padding and not compared).
+pub fn compare_batch(state: &LightingState, points: &[Point], colors: &BatchColors) -> Report {
+    compare_point_colors(state, points, &batch_lanes(points, colors))
+}
+
+/// [`check_colors`] for a batch result, as [`compare_batch`] reads it: every value of
+/// every output of the first `points.len()` lanes (at most 8).
+pub fn check_batch(
+    state: &LightingState,
+    points: &[Point],
+    colors: &BatchColors,
+) -> Result<Vec<ColorCheck>, VerifyError> {
+    let (columns, streams) = columns_and_streams(points, &batch_lanes(points, colors));
+    check_colors(state, &columns.source(), &as_outputs(&streams))
+}
+
+/// The colors of the first `points.len()` lanes; more than 8 points keep only 8 entries, so
+/// that the comparison reports the count mismatch instead of panicking.
+fn batch_lanes(points: &[Point], colors: &BatchColors) -> Vec<[Vec4; 6]> {
+    (0..points.len().min(LANES))
+        .map(|i| lane_colors(colors, i))
+        .collect()
+}
+
+/// Points as the AoS columns [`check_colors`] reads.
+struct Columns {
+    position: Vec<Vec3>,
+    normal: Vec<Vec3>,
+    color: Vec<Vec4>,
+}
+
+impl Columns {
+    fn source(&self) -> AosPoints<'_> {
+        AosPoints {
+            position: &self.position,
+            normal: &self.normal,
+            color: Some(&self.color),
+        }
+    }
+}
+
+/// The points' columns, and per-point colors turned into one stream per output.
+fn columns_and_streams(
+    points: &[Point],
+    colors: &[[Vec4; 6]],
+) -> (Columns, Vec<(ColorOutput, Vec<Vec4>)>) {
+    let columns = Columns {
+        position: points.iter().map(|p| p.position).collect(),
+        normal: points.iter().map(|p| p.normal).collect(),
+        color: points.iter().map(|p| p.color).collect(),
+    };
+    let streams = ColorOutput::ALL
+        .iter()
+        .enumerate()
+        .map(|(k, &o)| (o, colors.iter().map(|c| c[k]).collect()))
+        .collect();
+    (columns, streams)
+}
+
+fn as_outputs(streams: &[(ColorOutput, Vec<Vec4>)]) -> Vec<(ColorOutput, &[Vec4])> {
+    streams.iter().map(|(o, s)| (*o, s.as_slice())).collect()
+}
+
+impl From<[Point; LANES]> for PointBatch {
+    /// Lane `i` is point `i`.
+    fn from(points: [Point; LANES]) -> Self {
+        PointBatch::from_points(
+            points.map(|p| p.position),
+            points.map(|p| p.normal),
+            points.map(|p| p.color),
+        )
+    }
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ pub struct Vec3x8 {
 
 impl Vec3x8 {
     /// All lanes equal to `v`.
+    #[must_use]
     #[inline(always)]
     pub fn splat(v: Vec3) -> Self {
         Self {
@@ -26,6 +27,7 @@ impl Vec3x8 {
     }
 
     /// Builds the lanes from 8 vectors.
+    #[must_use]
     #[inline]
     pub fn from_vecs(v: [Vec3; 8]) -> Self {
         Self {
@@ -35,7 +37,8 @@ impl Vec3x8 {
         }
     }
 
-    /// Lane `i` as a glam vector.
+    /// Lane `i` as a glam vector; panics unless `i < 8`.
+    #[must_use]
     #[inline]
     pub fn lane(&self, i: usize) -> Vec3 {
         Vec3::new(
@@ -46,12 +49,14 @@ impl Vec3x8 {
     }
 
     /// Lane-wise dot product.
+    #[must_use]
     #[inline(always)]
     pub fn dot(self, o: Self) -> f32x8 {
         self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
     }
 
     /// Lane-wise `self * s`.
+    #[must_use]
     #[inline(always)]
     pub fn scale(self, s: f32x8) -> Self {
         Self {
@@ -113,6 +118,7 @@ pub struct ColorX8 {
 
 impl ColorX8 {
     /// All lanes equal to `c`.
+    #[must_use]
     #[inline(always)]
     pub fn splat(c: Vec4) -> Self {
         Self {
@@ -124,6 +130,7 @@ impl ColorX8 {
     }
 
     /// Builds the lanes from 8 colors.
+    #[must_use]
     #[inline]
     pub fn from_vecs(c: [Vec4; 8]) -> Self {
         Self {
@@ -134,7 +141,8 @@ impl ColorX8 {
         }
     }
 
-    /// Lane `i` as a glam vector (r, g, b, a).
+    /// Lane `i` as a glam vector (r, g, b, a); panics unless `i < 8`.
+    #[must_use]
     #[inline]
     pub fn lane(&self, i: usize) -> Vec4 {
         Vec4::new(
@@ -146,6 +154,7 @@ impl ColorX8 {
     }
 
     /// Every channel clamped to [0, 1].
+    #[must_use]
     #[inline(always)]
     pub fn clamp01(self) -> Self {
         let c = |v: f32x8| v.fast_max(f32x8::ZERO).fast_min(f32x8::ONE);
@@ -173,12 +182,25 @@ pub struct PointBatch {
 impl PointBatch {
     /// A batch with the given positions and normals and OpenGL's initial current color,
     /// white.
+    #[must_use]
     #[inline]
     pub fn new(position: Vec3x8, normal: Vec3x8) -> Self {
         Self {
             position,
             normal,
             color: ColorX8::splat(crate::reference::DEFAULT_COLOR),
+        }
+    }
+
+    /// A batch from 8 points given as positions, normals and current colors (lane `i` is
+    /// point `i`): the way to light points one has as glam vectors.
+    #[must_use]
+    #[inline]
+    pub fn from_points(position: [Vec3; 8], normal: [Vec3; 8], color: [Vec4; 8]) -> Self {
+        Self {
+            position: Vec3x8::from_vecs(position),
+            normal: Vec3x8::from_vecs(normal),
+            color: ColorX8::from_vecs(color),
         }
     }
 }
