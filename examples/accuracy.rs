@@ -27,8 +27,7 @@
 
 use gl_lighting::strategies::{Config, state_and_points};
 use gl_lighting::verify::{self, Point, Quantity, Verdict};
-use gl_lighting::{AosPoints, ColorOutput, ColorX8, PointBatch, Shader, Vec3x8, reference};
-use glam::Vec4;
+use gl_lighting::{ColorOutput, PointBatch, Shader, reference};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
 
@@ -43,15 +42,6 @@ const TERMS: [Quantity; 7] = [
     Quantity::Ambient,
     Quantity::Diffuse,
     Quantity::Specular,
-];
-
-const OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
 ];
 
 /// Where the plain rule switches from its absolute floor to relative: 1e-6 / 1e-5 = 0.1.
@@ -120,24 +110,6 @@ impl Stats {
     }
 }
 
-/// cos(cutoff) as the reference computes it (cos 90° = 0 exactly).
-fn cos_cutoff(degrees: f32) -> f32 {
-    if degrees == 90.0 {
-        0.0
-    } else {
-        f64::from(degrees).to_radians().cos() as f32
-    }
-}
-
-fn batch(points: &[Point]) -> PointBatch {
-    let p: [Point; 8] = points.try_into().expect("8 points");
-    PointBatch {
-        position: Vec3x8::from_vecs(p.map(|p| p.position)),
-        normal: Vec3x8::from_vecs(p.map(|p| p.normal)),
-        color: ColorX8::from_vecs(p.map(|p| p.color)),
-    }
-}
-
 fn main() {
     let batches = std::env::args()
         .nth(1)
@@ -147,7 +119,7 @@ fn main() {
     let mut runner = TestRunner::deterministic();
 
     let mut terms = [Stats::default(); TERMS.len()];
-    let mut outputs = [Stats::default(); OUTPUTS.len()];
+    let mut outputs = [Stats::default(); ColorOutput::ALL.len()];
     // The unit-vector error each dot product implies: |Δ| / (|n| · (1 + k/|h|)).
     let (mut implied_vp, mut implied_t, mut implied_h) = (0.0f32, 0.0f32, 0.0f32);
 
@@ -157,7 +129,7 @@ fn main() {
             .expect("the strategies never reject")
             .current();
         let shader = Shader::new(&state).expect("generated states are valid");
-        let b = batch(&points);
+        let b = PointBatch::from(<[Point; 8]>::try_from(points.as_slice()).expect("8 points"));
 
         for (point, kernel) in points.iter().zip(shader.terms_batch(&b)) {
             let checks = verify::check_terms(&state, point, &kernel).expect("same shape");
@@ -192,7 +164,7 @@ fn main() {
                             implied_h = implied_h.max((kl.n_dot_h - rl.n_dot_h).abs() / scale);
                         }
                     }
-                    let t = rl.spot_cone_margin + cos_cutoff(light.spot_cutoff);
+                    let t = rl.spot_cone_margin + reference::cos_cutoff(light.spot_cutoff);
                     if light.is_spot() && !light.is_directional() && t.abs() <= 0.1 {
                         implied_t =
                             implied_t.max((kl.spot_cone_margin - rl.spot_cone_margin).abs());
@@ -201,28 +173,13 @@ fn main() {
             }
         }
 
-        let colors = shader.shade_batch(&b);
-        let streams: Vec<(ColorOutput, Vec<Vec4>)> = OUTPUTS
-            .iter()
-            .map(|&o| (o, (0..8).map(|i| o.select(&colors).lane(i)).collect()))
-            .collect();
-        let slices: Vec<(ColorOutput, &[Vec4])> =
-            streams.iter().map(|(o, v)| (*o, v.as_slice())).collect();
-        let position: Vec<_> = points.iter().map(|p| p.position).collect();
-        let normal: Vec<_> = points.iter().map(|p| p.normal).collect();
-        let color: Vec<_> = points.iter().map(|p| p.color).collect();
-        let checks = verify::check_colors(
-            &state,
-            &AosPoints {
-                position: &position,
-                normal: &normal,
-                color: Some(&color),
-            },
-            &slices,
-        )
-        .expect("every stream, 8 colors each");
+        let checks = verify::check_batch(&state, &points, &shader.shade_batch(&b))
+            .expect("every stream, 8 colors each");
         for c in checks {
-            let i = OUTPUTS.iter().position(|&o| o == c.output).expect("listed");
+            let i = ColorOutput::ALL
+                .iter()
+                .position(|&o| o == c.output)
+                .expect("listed");
             outputs[i].add(c.reference, c.other, c.bound, c.verdict);
         }
     }
@@ -236,7 +193,7 @@ fn main() {
     for (q, s) in TERMS.iter().zip(&terms) {
         s.print(q.name());
     }
-    for (o, s) in OUTPUTS.iter().zip(&outputs) {
+    for (o, s) in ColorOutput::ALL.iter().zip(&outputs) {
         s.print(&format!("final {}", o.name()));
     }
     println!();

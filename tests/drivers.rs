@@ -18,6 +18,9 @@
 
 #![cfg(feature = "proptest")]
 
+mod common;
+
+use common::{Columns, SOA_NAMES, bits};
 use gl_lighting::strategies::{self, Config};
 use gl_lighting::verify::{self, Point, Verdict};
 use gl_lighting::{
@@ -29,15 +32,6 @@ use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
 
 const MAX_LENGTH: usize = 40;
-
-const ALL_OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
-];
 
 fn generate<T>(runner: &mut TestRunner, strategy: impl Strategy<Value = T>) -> T {
     strategy
@@ -81,9 +75,11 @@ struct Input {
 
 impl Input {
     fn new(points: Vec<Point>) -> Self {
-        let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
-        let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
-        let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
+        let Columns {
+            position,
+            normal,
+            color,
+        } = Columns::new(&points);
         let vertices = points
             .iter()
             .map(|p| Vertex {
@@ -173,11 +169,6 @@ fn assert_matches_reference(
     if let Some(bad) = checks.iter().find(|c| c.verdict == Verdict::Outside) {
         panic!("{driver}, {} points: {bad}", points.position.len());
     }
-}
-
-/// Bit patterns, so that -0.0 and 0.0 differ and equal NaNs compare equal.
-fn bits(v: &[Vec4]) -> Vec<[u32; 4]> {
-    v.iter().map(|c| c.to_array().map(f32::to_bits)).collect()
 }
 
 /// Asserts the RGBA8 colors equal `rgba8` of the reference, or lie within the rounding of
@@ -344,7 +335,7 @@ fn every_layout_and_output_matches_the_reference_at_every_length() {
                         core::slice::from_mut(f),
                     );
                     let mut outputs = Outputs::new();
-                    for (o, t) in ALL_OUTPUTS.iter().zip([a, b, c, d, e, f]) {
+                    for (o, t) in ColorOutput::ALL.iter().zip([a, b, c, d, e, f]) {
                         outputs = outputs.with(*o, t);
                     }
                     shader.shade(&one.aos(true), &mut outputs).unwrap();
@@ -391,19 +382,7 @@ fn mismatched_lengths_are_errors_that_write_nothing() {
     let sentinel = vec![Vec4::splat(-7.0); n];
 
     // Each SoA slice one short, in turn.
-    const NAMES: [&str; 10] = [
-        "position.x",
-        "position.y",
-        "position.z",
-        "normal.x",
-        "normal.y",
-        "normal.z",
-        "color.r",
-        "color.g",
-        "color.b",
-        "color.a",
-    ];
-    for (k, name) in NAMES.iter().enumerate() {
+    for (k, name) in SOA_NAMES.iter().enumerate() {
         let mut soa = input.soa.clone();
         soa[k].pop();
         let points = SoaPoints {

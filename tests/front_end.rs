@@ -3,6 +3,9 @@
 //! property tests of the SIMD front end against the scalar one: eye-space and clip
 //! coordinates to 4 ulps, colors by the crate's comparison rules (`gl_lighting::verify`).
 
+mod common;
+
+use common::{close_abs3, close_abs4};
 use gl_lighting::transform::{
     EyeVertex, ObjectSpace, SINGULAR_LIMIT, Transform, TransformError, TransformState,
     VertexOutputs, reference_shade, reference_vertex,
@@ -21,14 +24,6 @@ fn transform(modelview: Mat4) -> Transform {
         ..TransformState::default()
     })
     .expect("valid modelview")
-}
-
-fn assert_close3(a: Vec3, b: Vec3, tol: f32, what: &str) {
-    assert!((a - b).abs().max_element() <= tol, "{what}: {a} vs {b}");
-}
-
-fn assert_close4(a: Vec4, b: Vec4, tol: f32, what: &str) {
-    assert!((a - b).abs().max_element() <= tol, "{what}: {a} vs {b}");
 }
 
 /// A white light with no ambient, on an unlit-ambient scene with a white diffuse material,
@@ -63,34 +58,34 @@ fn light_placed_after_look_at_is_the_hand_computed_eye_light() {
     // x = 0.6*0 + (-0.8)(-6) = 4.8, y = 2, z = 0.8*0 + 0.6*(-6) = -3.6.
     let mut light = Light::light0();
     light.set_position(Vec4::new(4.0, 2.0, -3.0, 1.0), &view);
-    assert_close4(
+    close_abs4(
+        "w = 1",
         light.position,
         Vec4::new(4.8, 2.0, -3.6, 1.0),
         2e-6,
-        "w = 1",
     );
     // The same point written with w = 2: the full 4x4 scales the translation by w, giving
     // 2 * (4.8, 2, -3.6, 1).
     light.set_position(Vec4::new(8.0, 4.0, -6.0, 2.0), &view);
-    assert_close4(
+    close_abs4(
+        "w = 2",
         light.position,
         Vec4::new(9.6, 4.0, -7.2, 2.0),
         4e-6,
-        "w = 2",
     );
     // Directional light from world (4, 0, 3), i.e. from behind the camera: no translation,
     // x = 0.6*4 - 0.8*3 = 0, z = 0.8*4 + 0.6*3 = 5, w stays 0.
     light.set_position(Vec4::new(4.0, 0.0, 3.0, 0.0), &view);
-    assert_close4(light.position, Vec4::new(0.0, 0.0, 5.0, 0.0), 2e-6, "w = 0");
+    close_abs4("w = 0", light.position, Vec4::new(0.0, 0.0, 5.0, 0.0), 2e-6);
     assert_eq!(light.position.w, 0.0);
     // Spot direction (-4, -2, 3), rotation only: x = 0.6*(-4) + (-0.8)*3 = -4.8, y = -2,
     // z = 0.8*(-4) + 0.6*3 = -1.4 (length sqrt(29) either way).
     light.set_spot_direction(Vec3::new(-4.0, -2.0, 3.0), &view);
-    assert_close3(
+    close_abs3(
+        "spot",
         light.spot_direction,
         Vec3::new(-4.8, -2.0, -1.4),
         2e-6,
-        "spot",
     );
 }
 
@@ -116,11 +111,11 @@ fn placed_light_lights_a_world_space_vertex_as_in_world_coordinates() {
         .unwrap();
     let expected = 2.0 / 29f32.sqrt();
     assert!((2.0 / 29f64.sqrt() - 0.371_390_676).abs() < 1e-9);
-    assert_close4(
+    close_abs4(
+        "lit",
         colors[0],
         Vec4::new(expected, expected, expected, 1.0),
         2e-6,
-        "lit",
     );
 
     // Placed without the view (the classic bug: glLightfv before gluLookAt), the same
@@ -205,12 +200,12 @@ fn rescale_normal_with_uniform_scale_2_gives_unit_normals() {
 
     let (color, normal) = shade_one(&shader, &on, Vec3::new(1.0, 2.0, 3.0), Vec3::X);
     assert!((normal.length() - 1.0).abs() <= 2e-7, "{normal}");
-    assert_close3(normal, Vec3::Y, 2e-7, "rescaled");
-    assert_close4(color, Vec4::ONE, 1e-6, "rescaled color");
+    close_abs3("rescaled", normal, Vec3::Y, 2e-7);
+    close_abs4("rescaled color", color, Vec4::ONE, 1e-6);
 
     let (color, normal) = shade_one(&shader, &off, Vec3::new(1.0, 2.0, 3.0), Vec3::X);
-    assert_close3(normal, Vec3::new(0.0, 0.5, 0.0), 1e-7, "plain");
-    assert_close4(color, Vec4::new(0.5, 0.5, 0.5, 1.0), 1e-6, "plain color");
+    close_abs3("plain", normal, Vec3::new(0.0, 0.5, 0.0), 1e-7);
+    close_abs4("plain color", color, Vec4::new(0.5, 0.5, 0.5, 1.0), 1e-6);
 
     // Random unit normals stay unit under rescaling (uniform scale 2 and a rotation).
     for n in [
@@ -265,20 +260,20 @@ fn normalize_overrides_rescale_normal() {
     lighting.normalize = true;
     let shader = Shader::new(&lighting).unwrap();
     let (color, n) = shade_one(&shader, &t, Vec3::ZERO, Vec3::X);
-    assert_close3(n, Vec3::X, 2e-7, "x");
-    assert_close4(color, Vec4::ONE, 1e-6, "x color");
+    close_abs3("x", n, Vec3::X, 2e-7);
+    close_abs4("x color", color, Vec4::ONE, 1e-6);
     let (color, n) = shade_one(&shader, &t, Vec3::ZERO, Vec3::new(1.0, 0.0, 1.0));
     let expected = Vec3::new(4.0, 0.0, 1.0) / 17f32.sqrt();
-    assert_close3(n, expected, 2e-7, "(1, 0, 1)");
+    close_abs3("(1, 0, 1)", n, expected, 2e-7);
     // n.VP with VP = +x: 4/sqrt(17) = 0.970142500.
-    assert_close4(
+    close_abs4(
+        "color",
         color,
         Vec4::new(0.970_142_5, 0.970_142_5, 0.970_142_5, 1.0),
         1e-6,
-        "color",
     );
     let r = reference_vertex(&state, true, Vec3::ZERO, Vec3::new(1.0, 0.0, 1.0));
-    assert_close3(r.normal, expected, 2e-7, "reference");
+    close_abs3("reference", r.normal, expected, 2e-7);
 }
 
 #[test]
@@ -291,7 +286,7 @@ fn normals_use_the_inverse_transpose() {
     let (color, n) = shade_one(&shader, &t, Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0));
     assert_eq!(n, Vec3::new(0.5, 1.0, 0.0));
     // Not normalized (GL_NORMALIZE off): n.VP = 1.
-    assert_close4(color, Vec4::ONE, 1e-6, "color");
+    close_abs4("color", color, Vec4::ONE, 1e-6);
     // A mirroring modelview (det < 0) flips the normal with the geometry: S(-1, 1, 1) maps
     // the object normal +x to -x.
     let t = transform(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
@@ -418,11 +413,11 @@ fn a_normal_matrix_that_overflows_is_an_error() {
     .unwrap();
     assert!((t.rescale_factor() / 1e-10 - 1.0).abs() < 1e-6);
     let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Z)])).unwrap();
-    assert_close3(
+    close_abs3(
+        "unit",
         shade_one(&shader, &t, Vec3::ZERO, Vec3::Z).1,
         Vec3::Z,
         2e-7,
-        "unit",
     );
 }
 
@@ -714,7 +709,7 @@ fn tails(normalize: bool) {
             let expected = reference_shade(&state, t.state(), p[i], n[i], c[i])
                 .front
                 .color;
-            assert_close4(colored[i], expected, 2e-5, &at);
+            close_abs4(&at, colored[i], expected, 2e-5);
         }
     }
 }
@@ -828,155 +823,6 @@ fn object_space_source_through_shade_equals_the_front_end_driver() {
 // Property tests: the SIMD front end against the scalar one
 // ---------------------------------------------------------------------------------------
 
-/// Uniform on the unit sphere: z uniform in [-1, 1] and a uniform azimuth (Archimedes).
-fn unit_vector() -> impl Strategy<Value = Vec3> {
-    (-1.0f32..=1.0, 0.0f32..core::f32::consts::TAU).prop_map(|(z, phi)| {
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        Vec3::new(r * phi.cos(), r * phi.sin(), z)
-    })
-}
-
-/// Uniform over rotations (Shoemake's subgroup algorithm).
-fn rotation() -> impl Strategy<Value = Quat> {
-    (
-        0.0f32..=1.0,
-        0.0f32..core::f32::consts::TAU,
-        0.0f32..core::f32::consts::TAU,
-    )
-        .prop_map(|(u, a, b)| {
-            let (r1, r2) = ((1.0 - u).sqrt(), u.sqrt());
-            Quat::from_xyzw(r1 * a.sin(), r1 * a.cos(), r2 * b.sin(), r2 * b.cos()).normalize()
-        })
-}
-
-/// A random affine modelview R1 · S · R2 + t, which is every affine map: the singular values
-/// |s_i| lie in [0.5, 2] (condition number <= 4, "reasonably conditioned": the two front
-/// ends' eye-space data differ by a few ulps of the products' magnitudes, and an
-/// ill-conditioned matrix would turn that into unit-vector errors beyond what the lighting
-/// comparison allows), each s_i has a random sign (an odd number of negative signs
-/// mirrors, det < 0), and `uniform` makes |s_i| equal (the case GL_RESCALE_NORMAL is exact
-/// for).
-fn modelview(uniform: bool) -> impl Strategy<Value = Mat4> {
-    (
-        rotation(),
-        rotation(),
-        prop::array::uniform3((0.5f32..2.0, any::<bool>())),
-        prop::array::uniform3(-3.0f32..3.0),
-    )
-        .prop_map(move |(r1, r2, s, t)| {
-            let magnitude = |i: usize| if uniform { s[0].0 } else { s[i].0 };
-            let scale = Vec3::from_array(core::array::from_fn(|i| {
-                if s[i].1 { -magnitude(i) } else { magnitude(i) }
-            }));
-            Mat4::from_translation(Vec3::from_array(t))
-                * Mat4::from_quat(r1)
-                * Mat4::from_scale(scale)
-                * Mat4::from_quat(r2)
-        })
-}
-
-fn color(lo: f32, hi: f32) -> impl Strategy<Value = Vec4> {
-    prop::array::uniform4(lo..hi).prop_map(Vec4::from_array)
-}
-
-fn light() -> impl Strategy<Value = Light> {
-    (
-        (color(0.0, 0.3), color(0.0, 1.0), color(0.0, 1.0)),
-        prop_oneof![
-            unit_vector().prop_map(|d| d.extend(0.0)),
-            // Positional, outside the points' box (|x|, |y| <= 4, z in [-10, -2]) or in it.
-            (-8.0f32..8.0, -8.0f32..8.0, -14.0f32..4.0, 0.5f32..2.0)
-                .prop_map(|(x, y, z, w)| Vec4::new(x * w, y * w, z * w, w)),
-        ],
-        unit_vector(),
-        prop_oneof![Just(180.0f32), 5.0f32..=90.0],
-        0.0f32..=128.0,
-        (0.5f32..2.0, 0.0f32..0.2, 0.0f32..0.05),
-    )
-        .prop_map(
-            |((ambient, diffuse, specular), position, spot, cutoff, exponent, k)| Light {
-                ambient,
-                diffuse,
-                specular,
-                position,
-                spot_direction: spot,
-                spot_exponent: exponent,
-                spot_cutoff: cutoff,
-                constant_attenuation: k.0,
-                linear_attenuation: k.1,
-                quadratic_attenuation: k.2,
-            },
-        )
-}
-
-/// Shininess up to 60, not 128: the generated normal matrices lengthen normals by up to
-/// 4 (with GL_RESCALE_NORMAL under non-uniform scale), and (n.h)^s must stay below
-/// f32::MAX (4^64 = 2^128): past it both paths saturate and the comparison of the colors
-/// says nothing about the front end. Spot exponents take the whole [0, 128]: their base is
-/// at most 1.
-fn material() -> impl Strategy<Value = Material> {
-    (
-        color(0.0, 0.5),
-        color(0.0, 1.0),
-        color(0.0, 1.0),
-        color(0.0, 0.2),
-        prop_oneof![Just(0.0f32), 1.0f32..=60.0],
-    )
-        .prop_map(
-            |(ambient, diffuse, specular, emission, shininess)| Material {
-                ambient,
-                diffuse,
-                specular,
-                emission,
-                shininess,
-            },
-        )
-}
-
-fn lighting() -> impl Strategy<Value = LightingState> {
-    (
-        prop::collection::vec(light(), 1..=3),
-        material(),
-        prop::option::of(material()),
-        (any::<bool>(), any::<bool>(), any::<bool>(), any::<bool>()),
-        color(0.0, 0.3),
-        prop::option::of((0usize..3, 0usize..5)),
-    )
-        .prop_map(
-            |(lights, front, back, (local, two, separate, clamp), ambient, cm)| {
-                let faces = [Face::Front, Face::Back, Face::FrontAndBack];
-                let modes = [
-                    ColorMaterialMode::Emission,
-                    ColorMaterialMode::Ambient,
-                    ColorMaterialMode::Diffuse,
-                    ColorMaterialMode::Specular,
-                    ColorMaterialMode::AmbientAndDiffuse,
-                ];
-                LightingState {
-                    light_model: LightModel {
-                        ambient,
-                        local_viewer: local,
-                        two_side: two,
-                        color_control: if separate {
-                            ColorControl::SeparateSpecularColor
-                        } else {
-                            ColorControl::SingleColor
-                        },
-                    },
-                    material: front,
-                    back_material: back,
-                    lights,
-                    color_material: cm.map(|(f, m)| ColorMaterial {
-                        face: faces[f],
-                        mode: modes[m],
-                    }),
-                    normalize: false,
-                    clamp_vertex_color: clamp,
-                }
-            },
-        )
-}
-
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum NormalMode {
     /// Neither GL_RESCALE_NORMAL nor GL_NORMALIZE.
@@ -987,43 +833,9 @@ enum NormalMode {
     Both,
 }
 
-/// One object-space point: eye-space position drawn in the benchmark box, mapped back to
-/// object space through the exact (f64) inverse modelview, so that lights and points keep a
-/// meaningful arrangement whatever the matrix; an object-space unit normal; a color.
-fn points(mv: Mat4, n: usize) -> impl Strategy<Value = Vec<(Vec3, Vec3, Vec4)>> {
-    let to_object = mv.as_dmat4().inverse();
-    prop::collection::vec(
-        (
-            (-4.0f32..4.0, -4.0f32..4.0, -10.0f32..-2.0),
-            unit_vector(),
-            color(0.0, 1.0),
-        ),
-        n,
-    )
-    .prop_map(move |v| {
-        v.into_iter()
-            .map(|((x, y, z), normal, c)| {
-                let eye = glam::DVec4::new(x.into(), y.into(), z.into(), 1.0);
-                let object = (to_object * eye).truncate().as_vec3();
-                (object, normal, c)
-            })
-            .collect()
-    })
-}
-
-/// Every color output, all compared (the back ones are zero without two-sided lighting).
-const OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
-];
-
 /// The SIMD front end's outputs for a set of object-space points.
 struct Run {
-    /// One color stream per entry of [`OUTPUTS`].
+    /// One color stream per entry of [`ColorOutput::ALL`].
     colors: Vec<Vec<Vec4>>,
     clip: Vec<Vec4>,
     eye: Vec<Vec3>,
@@ -1036,13 +848,13 @@ fn run_front_end(shader: &Shader, t: &Transform, points: &[(Vec3, Vec3, Vec4)]) 
     let n: Vec<Vec3> = points.iter().map(|v| v.1).collect();
     let c: Vec<Vec4> = points.iter().map(|v| v.2).collect();
     let mut run = Run {
-        colors: vec![vec![Vec4::ZERO; len]; OUTPUTS.len()],
+        colors: vec![vec![Vec4::ZERO; len]; ColorOutput::ALL.len()],
         clip: vec![Vec4::ZERO; len],
         eye: vec![Vec3::ZERO; len],
         normal: vec![Vec3::ZERO; len],
     };
     let mut out = Outputs::new();
-    for (o, target) in OUTPUTS.iter().zip(run.colors.iter_mut()) {
+    for (o, target) in ColorOutput::ALL.iter().zip(run.colors.iter_mut()) {
         out = out.with(*o, &mut target[..]);
     }
     shader
@@ -1143,7 +955,7 @@ fn compare_with_scalar(
     let position: Vec<Vec3> = scalar.iter().map(|v| v.position).collect();
     let normal: Vec<Vec3> = scalar.iter().map(|v| v.normal).collect();
     let color: Vec<Vec4> = points.iter().map(|v| v.2).collect();
-    let streams: Vec<(ColorOutput, &[Vec4])> = OUTPUTS
+    let streams: Vec<(ColorOutput, &[Vec4])> = ColorOutput::ALL
         .iter()
         .zip(colors)
         .map(|(o, c)| (*o, c.as_slice()))
@@ -1181,48 +993,149 @@ fn front_end_matches_scalar(
     Ok(report)
 }
 
-fn scene() -> impl Strategy<Value = (LightingState, Mat4, Mat4, Vec<(Vec3, Vec3, Vec4)>)> {
-    (
-        lighting(),
-        prop_oneof![modelview(false), modelview(true)],
-        prop_oneof![
-            Just(Mat4::IDENTITY),
-            (0.3f32..2.0, 0.5f32..2.0)
-                .prop_map(|(fov, aspect)| perspective(fov, aspect, 0.5, 50.0)),
-        ],
-    )
-        .prop_flat_map(|(s, mv, projection)| (Just(s), Just(mv), Just(projection), points(mv, 19)))
-}
+/// The generators and the properties: they use the crate's public strategies (feature
+/// `proptest`).
+#[cfg(feature = "proptest")]
+mod properties {
+    use super::*;
+    use gl_lighting::strategies::{self, Config};
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
-
-    #[test]
-    fn simd_front_end_equals_scalar_without_normal_scaling(
-        (s, mv, projection, pts) in scene()
-    ) {
-        front_end_matches_scalar(s, mv, projection, NormalMode::AsIs, &pts)?;
+    /// Uniform on the unit sphere: z uniform in [-1, 1] and a uniform azimuth (Archimedes).
+    fn unit_vector() -> impl Strategy<Value = Vec3> {
+        (-1.0f32..=1.0, 0.0f32..core::f32::consts::TAU).prop_map(|(z, phi)| {
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Vec3::new(r * phi.cos(), r * phi.sin(), z)
+        })
     }
 
-    #[test]
-    fn simd_front_end_equals_scalar_with_rescale_normal(
-        (s, mv, projection, pts) in scene()
-    ) {
-        front_end_matches_scalar(s, mv, projection, NormalMode::Rescale, &pts)?;
+    /// Uniform over rotations (Shoemake's subgroup algorithm).
+    fn rotation() -> impl Strategy<Value = Quat> {
+        (
+            0.0f32..=1.0,
+            0.0f32..core::f32::consts::TAU,
+            0.0f32..core::f32::consts::TAU,
+        )
+            .prop_map(|(u, a, b)| {
+                let (r1, r2) = ((1.0 - u).sqrt(), u.sqrt());
+                Quat::from_xyzw(r1 * a.sin(), r1 * a.cos(), r2 * b.sin(), r2 * b.cos()).normalize()
+            })
     }
 
-    #[test]
-    fn simd_front_end_equals_scalar_with_normalize(
-        (s, mv, projection, pts) in scene()
-    ) {
-        front_end_matches_scalar(s, mv, projection, NormalMode::Normalize, &pts)?;
+    /// A random affine modelview R1 · S · R2 + t, which is every affine map: the singular values
+    /// |s_i| lie in [0.5, 2] (condition number <= 4, "reasonably conditioned": the two front
+    /// ends' eye-space data differ by a few ulps of the products' magnitudes, and an
+    /// ill-conditioned matrix would turn that into unit-vector errors beyond what the lighting
+    /// comparison allows), each s_i has a random sign (an odd number of negative signs
+    /// mirrors, det < 0), and `uniform` makes |s_i| equal (the case GL_RESCALE_NORMAL is exact
+    /// for).
+    fn modelview(uniform: bool) -> impl Strategy<Value = Mat4> {
+        (
+            rotation(),
+            rotation(),
+            prop::array::uniform3((0.5f32..2.0, any::<bool>())),
+            prop::array::uniform3(-3.0f32..3.0),
+        )
+            .prop_map(move |(r1, r2, s, t)| {
+                let magnitude = |i: usize| if uniform { s[0].0 } else { s[i].0 };
+                let scale = Vec3::from_array(core::array::from_fn(|i| {
+                    if s[i].1 { -magnitude(i) } else { magnitude(i) }
+                }));
+                Mat4::from_translation(Vec3::from_array(t))
+                    * Mat4::from_quat(r1)
+                    * Mat4::from_scale(scale)
+                    * Mat4::from_quat(r2)
+            })
     }
 
-    #[test]
-    fn simd_front_end_equals_scalar_with_normalize_and_rescale(
-        (s, mv, projection, pts) in scene()
-    ) {
-        front_end_matches_scalar(s, mv, projection, NormalMode::Both, &pts)?;
+    fn color(lo: f32, hi: f32) -> impl Strategy<Value = Vec4> {
+        prop::array::uniform4(lo..hi).prop_map(Vec4::from_array)
+    }
+
+    /// The public strategies with 1 to 3 lights (the front end's work is per point, not per
+    /// light) and shininess up to 60, not 128: the generated normal matrices lengthen normals
+    /// by up to 4 (with GL_RESCALE_NORMAL under non-uniform scale), and (n.h)^s must stay below
+    /// f32::MAX (4^64 = 2^128): past it both paths saturate and the comparison of the colors
+    /// says nothing about the front end. Spot exponents take the whole [0, 128]: their base is
+    /// at most 1. GL_NORMALIZE is set by each test's [`NormalMode`].
+    fn lighting() -> impl Strategy<Value = LightingState> {
+        strategies::lighting_state(&Config {
+            min_lights: 1,
+            max_lights: 3,
+            shininess: (0.0, 60.0),
+            normalize: false,
+            ..Config::default()
+        })
+    }
+
+    /// One object-space point: eye-space position drawn in the benchmark box, mapped back to
+    /// object space through the exact (f64) inverse modelview, so that lights and points keep a
+    /// meaningful arrangement whatever the matrix; an object-space unit normal; a color.
+    fn points(mv: Mat4, n: usize) -> impl Strategy<Value = Vec<(Vec3, Vec3, Vec4)>> {
+        let to_object = mv.as_dmat4().inverse();
+        prop::collection::vec(
+            (
+                (-4.0f32..4.0, -4.0f32..4.0, -10.0f32..-2.0),
+                unit_vector(),
+                color(0.0, 1.0),
+            ),
+            n,
+        )
+        .prop_map(move |v| {
+            v.into_iter()
+                .map(|((x, y, z), normal, c)| {
+                    let eye = glam::DVec4::new(x.into(), y.into(), z.into(), 1.0);
+                    let object = (to_object * eye).truncate().as_vec3();
+                    (object, normal, c)
+                })
+                .collect()
+        })
+    }
+
+    fn scene() -> impl Strategy<Value = (LightingState, Mat4, Mat4, Vec<(Vec3, Vec3, Vec4)>)> {
+        (
+            lighting(),
+            prop_oneof![modelview(false), modelview(true)],
+            prop_oneof![
+                Just(Mat4::IDENTITY),
+                (0.3f32..2.0, 0.5f32..2.0)
+                    .prop_map(|(fov, aspect)| perspective(fov, aspect, 0.5, 50.0)),
+            ],
+        )
+            .prop_flat_map(|(s, mv, projection)| {
+                (Just(s), Just(mv), Just(projection), points(mv, 19))
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        #[test]
+        fn simd_front_end_equals_scalar_without_normal_scaling(
+            (s, mv, projection, pts) in scene()
+        ) {
+            front_end_matches_scalar(s, mv, projection, NormalMode::AsIs, &pts)?;
+        }
+
+        #[test]
+        fn simd_front_end_equals_scalar_with_rescale_normal(
+            (s, mv, projection, pts) in scene()
+        ) {
+            front_end_matches_scalar(s, mv, projection, NormalMode::Rescale, &pts)?;
+        }
+
+        #[test]
+        fn simd_front_end_equals_scalar_with_normalize(
+            (s, mv, projection, pts) in scene()
+        ) {
+            front_end_matches_scalar(s, mv, projection, NormalMode::Normalize, &pts)?;
+        }
+
+        #[test]
+        fn simd_front_end_equals_scalar_with_normalize_and_rescale(
+            (s, mv, projection, pts) in scene()
+        ) {
+            front_end_matches_scalar(s, mv, projection, NormalMode::Both, &pts)?;
+        }
     }
 }
 
@@ -1268,10 +1181,10 @@ fn the_property_comparison_is_strict_on_a_fixed_scene() {
         .collect();
     let wrong: Vec<Vec3> = points.iter().map(|&(_, n, _)| m * n).collect();
     let color: Vec<Vec4> = points.iter().map(|v| v.2).collect();
-    let mut colors = vec![vec![Vec4::ZERO; points.len()]; OUTPUTS.len()];
+    let mut colors = vec![vec![Vec4::ZERO; points.len()]; ColorOutput::ALL.len()];
     {
         let mut out = Outputs::new();
-        for (o, target) in OUTPUTS.iter().zip(colors.iter_mut()) {
+        for (o, target) in ColorOutput::ALL.iter().zip(colors.iter_mut()) {
             out = out.with(*o, &mut target[..]);
         }
         let points = AosPoints {

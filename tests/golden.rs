@@ -18,10 +18,13 @@
 //! for values above 1. Each rule in the "Decided behaviour" list of `src/reference.rs` has a
 //! test here, named after it.
 
+mod common;
+
+use common::{close, close3, close4};
 use gl_lighting::reference::{self, FaceColors, FaceTerms, LightTerms, Shaded, Terms};
 use gl_lighting::{
-    AosPoints, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, ColorX8, Face,
-    FaceColorsX8, Light, LightingState, Material, Outputs, PointBatch, Shader, Vec3x8,
+    AosPoints, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, Face, FaceColorsX8,
+    Light, LightingState, Material, Outputs, PointBatch, Shader, Vec3x8,
 };
 use glam::{Vec3, Vec4, Vec4Swizzles};
 
@@ -47,15 +50,6 @@ const FILLER_COLOR: Vec4 = Vec4::new(0.1, 0.2, 0.3, 0.4);
 const WHITE: Vec4 = Vec4::ONE;
 /// The "off" color of GL state: black, alpha 1.
 const BLACK: Vec4 = Vec4::new(0.0, 0.0, 0.0, 1.0);
-
-const ALL_OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
-];
 
 // ---------------------------------------------------------------------------------------
 // Helpers
@@ -95,29 +89,6 @@ fn black_light() -> Light {
     Light::default()
 }
 
-fn close(what: &str, got: f32, want: f32, tol: f32) {
-    let bound = tol * want.abs().max(1.0);
-    assert!(
-        (got - want).abs() <= bound,
-        "{what}: got {got:e}, want {want:e} (tolerance {bound:e})"
-    );
-}
-
-fn close4(what: &str, got: Vec4, want: Vec4, tol: f32) {
-    for i in 0..4 {
-        close(
-            &format!("{what}[{i}] ({got} vs {want})"),
-            got[i],
-            want[i],
-            tol,
-        );
-    }
-}
-
-fn close3(what: &str, got: Vec3, want: Vec3, tol: f32) {
-    close4(what, got.extend(0.0), want.extend(0.0), tol);
-}
-
 /// One face's expected colors with `GL_SINGLE_COLOR`: the primary is the color, the
 /// secondary is zero.
 fn single(color: Vec4) -> FaceColors {
@@ -144,9 +115,7 @@ fn batch(position: Vec3, normal: Vec3, color: Vec4) -> PointBatch {
     p[BATCH_LANE] = position;
     n[BATCH_LANE] = normal;
     c[BATCH_LANE] = color;
-    let mut b = PointBatch::new(Vec3x8::from_vecs(p), Vec3x8::from_vecs(n));
-    b.color = ColorX8::from_vecs(c);
-    b
+    PointBatch::from_points(p, n, c)
 }
 
 /// The point lit by the reference, the kernel and the slice driver, each labelled.
@@ -176,7 +145,7 @@ fn shade_paths(
     let mut streams = [(); 6].map(|_| vec![Vec4::splat(f32::NAN); DRIVER_LEN]);
     {
         let mut outputs = Outputs::new();
-        for (which, stream) in ALL_OUTPUTS.into_iter().zip(&mut streams) {
+        for (which, stream) in ColorOutput::ALL.into_iter().zip(&mut streams) {
             outputs = outputs.with(which, stream.as_mut_slice());
         }
         let points = AosPoints {

@@ -8,24 +8,26 @@
 //! `PROPTEST_CASES` for a longer run. Failing cases are saved to
 //! `proptest-regressions/kernel_vs_reference.txt` and replayed first on every run.
 //!
-//! # Known disagreements beyond the rules
+//! # The steepest points of the powers
 //!
-//! At the steepest points of the powers (exponent or shininess 128 with the base at 1)
-//! the kernel and the reference differ by more than `verify`'s power rule allows, by about
-//! 13%: the rule gives the base x of x^s a float32 budget of 2.4e-7 (`UNIT_VECTOR_ERROR`),
-//! and there the two bases differ by 3.6e-7. The kernel's unit vectors come from one
-//! Newton step on the reciprocal square root estimate, which converges from below, so its
-//! t = -VP.ŝ and (with GL_NORMALIZE) n.ĥ come out at 1 - 2^-22 where the reference's
-//! correctly rounded vectors give 1 + 2^-23. The two tests at the end of this file are the
-//! minimal cases; `proptest-regressions/kernel_vs_reference.txt` holds the cases the
-//! properties found. They fail until the kernel's normalization or the rule changes.
+//! At exponent or shininess 128 with the base at 1, the power rule's allowance is smallest
+//! relative to what rounding can do: the rule gives the base x of x^s a float32 budget of
+//! 2.4e-7 (`UNIT_VECTOR_ERROR`), i.e. 4.07e-5 relative on x^128 with the plain 1e-5. A
+//! kernel whose unit vectors come from one Newton step on the reciprocal square root
+//! estimate, which converges from below, gets t = -VP.ŝ and (with GL_NORMALIZE) n.ĥ at
+//! 1 - 2^-22 there while the reference's correctly rounded vectors give 1 + 2^-23: 3.6e-7
+//! apart, 4.58e-5 on the power, outside the rule. The kernel's second Newton step (in
+//! correction form) removes that bias; the two tests at the end of this file are the
+//! minimal cases, kept so that a kernel that loses the accuracy fails here first.
 
 #![cfg(feature = "proptest")]
 
+mod common;
+
+use common::batch;
+use gl_lighting::Shader;
 use gl_lighting::strategies::{self, Config, PointKind};
 use gl_lighting::verify::{self, Point};
-use gl_lighting::{AosPoints, ColorOutput, ColorX8, PointBatch, Shader, Vec3x8};
-use glam::Vec4;
 use proptest::prelude::*;
 use proptest::test_runner::{Config as ProptestConfig, FileFailurePersistence};
 
@@ -50,15 +52,6 @@ fn proptest_config() -> ProptestConfig {
             "/proptest-regressions/kernel_vs_reference.txt"
         )))),
         ..ProptestConfig::default()
-    }
-}
-
-fn batch(points: &[Point]) -> PointBatch {
-    let p: [Point; 8] = points.try_into().expect("8 points per batch");
-    PointBatch {
-        position: Vec3x8::from_vecs(p.map(|p| p.position)),
-        normal: Vec3x8::from_vecs(p.map(|p| p.normal)),
-        color: ColorX8::from_vecs(p.map(|p| p.color)),
     }
 }
 
@@ -102,15 +95,6 @@ fn check_terms_of_batch(
     Ok(())
 }
 
-const ALL_OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
-];
-
 proptest! {
     #![proptest_config(proptest_config())]
 
@@ -145,31 +129,19 @@ proptest! {
     ) {
         let shader = Shader::new(&state).expect("generated states are valid");
         let colors = shader.shade_batch(&batch(&points));
-        let streams: Vec<(ColorOutput, Vec<Vec4>)> = ALL_OUTPUTS
-            .iter()
-            .map(|&o| (o, (0..8).map(|i| o.select(&colors).lane(i)).collect()))
-            .collect();
-        let outputs: Vec<(ColorOutput, &[Vec4])> =
-            streams.iter().map(|(o, v)| (*o, v.as_slice())).collect();
-        let position: Vec<_> = points.iter().map(|p| p.position).collect();
-        let normal: Vec<_> = points.iter().map(|p| p.normal).collect();
-        let color: Vec<_> = points.iter().map(|p| p.color).collect();
-        let report = verify::compare_colors(
-            &state,
-            &AosPoints { position: &position, normal: &normal, color: Some(&color) },
-            &outputs,
-        );
+        let report = verify::compare_batch(&state, &points, &colors);
         prop_assert!(report.passed(), "{}", report);
         prop_assert_eq!(report.values, 8 * 6 * 4);
     }
 }
 
 /// A positional spotlight with exponent 128 and a point on its axis, so t = 1 exactly:
-/// the reference computes t = 1.0000001 (spot 1.0000153 = (1 + 2^-23)^128) and the kernel
-/// t = 0.99999976 (spot 0.9999695 = (1 - 2^-22)^128). The difference, 4.58e-5 relative,
-/// is above the rule's 1e-5 + (1 + 2.4e-7)^128 - 1 = 4.07e-5.
+/// the reference computes t = 1.0000001 (spot 1.0000153 = (1 + 2^-23)^128); a kernel with
+/// one Newton step computed t = 0.99999976 (spot 0.9999695 = (1 - 2^-22)^128). That
+/// difference, 4.58e-5 relative,
+/// would be above the rule's 1e-5 + (1 + 2.4e-7)^128 - 1 = 4.07e-5.
 #[test]
-fn known_spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
+fn spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
     use gl_lighting::{Light, LightingState};
     use glam::Vec3;
     let mut light = Light::positional(Vec3::new(-7.061_396_6, 3.260_916_5, -1.204_769_6));
@@ -185,12 +157,12 @@ fn known_spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
 }
 
 /// GL_NORMALIZE, shininess 128, one white light, and the normal along ĥ (at length 0.5):
-/// n.ĥ = 1 exactly, and the reference computes 1.0000001 (specular 1.0000153) while the
-/// kernel, which normalizes n as well as VP and h, computes 0.99999976 (0.9999695): 4.58e-5
-/// relative against the rule's 4.07e-5. Without GL_NORMALIZE no such case was found in
-/// 400 000 points at highlight peaks.
+/// n.ĥ = 1 exactly, and the reference computes 1.0000001 (specular 1.0000153); a kernel
+/// with one Newton step, which normalizes n as well as VP and h, computed 0.99999976
+/// (0.9999695): 4.58e-5 relative against the rule's 4.07e-5. Without GL_NORMALIZE no such
+/// case was found in 400 000 points at highlight peaks.
 #[test]
-fn known_specular_at_a_normalized_highlight_peak_with_shininess_128() {
+fn specular_at_a_normalized_highlight_peak_with_shininess_128() {
     use gl_lighting::{Light, LightingState};
     use glam::{Vec3, Vec4};
     let mut state = LightingState::with_lights([Light::positional(Vec3::new(

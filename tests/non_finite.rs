@@ -23,11 +23,12 @@
 #[allow(dead_code)]
 mod checks;
 
-use checks::{ORDINARY, batch_of, lane_colors, reference_colors, same_color};
-use gl_lighting::verify::{self, Point};
+use checks::common::{Columns, SOA_NAMES, close_rel, same_color, shade_all_outputs};
+use checks::{ORDINARY, reference_colors};
+use gl_lighting::verify::{self, Point, lane_colors};
 use gl_lighting::{
-    AosPoints, ColorControl, ColorMaterial, ColorOutput, Light, LightingState, Outputs, PointBatch,
-    Shader, Vec3x8,
+    ColorControl, ColorMaterial, ColorOutput, Light, LightingState, Outputs, PointBatch, Shader,
+    Vec3x8,
     reference::{self, FACTOR_LIMIT},
     rgba8,
 };
@@ -118,18 +119,7 @@ fn class(colors: &[Vec4; 6]) -> [[char; 4]; 6] {
 }
 
 fn name(component: usize) -> &'static str {
-    [
-        "position.x",
-        "position.y",
-        "position.z",
-        "normal.x",
-        "normal.y",
-        "normal.z",
-        "color.r",
-        "color.g",
-        "color.b",
-        "color.a",
-    ][component]
+    SOA_NAMES[component]
 }
 
 #[test]
@@ -142,7 +132,7 @@ fn a_non_finite_lane_gets_the_same_class_of_colors_on_both_paths() {
                 let mut points = ordinary_points();
                 points[lane] = corrupt(points[lane], component, value);
                 let p = points[lane];
-                let kernel = lane_colors(&shader.shade_batch(&batch_of(&points)), lane);
+                let kernel = lane_colors(&shader.shade_batch(&PointBatch::from(points)), lane);
                 let reference = reference_colors(&reference::shade_colored(
                     &state, p.position, p.normal, p.color,
                 ));
@@ -165,14 +155,14 @@ fn a_non_finite_lane_leaves_the_other_lanes_bitwise_unchanged() {
     for (state_name, state) in states() {
         let shader = Shader::new(&state).expect("a valid state");
         let clean_points = ordinary_points();
-        let clean = shader.shade_batch(&batch_of(&clean_points));
-        let clean_terms = shader.terms_batch(&batch_of(&clean_points));
+        let clean = shader.shade_batch(&PointBatch::from(clean_points));
+        let clean_terms = shader.terms_batch(&PointBatch::from(clean_points));
         for (component, value) in corruptions() {
             for lane in 0..8 {
                 let mut points = clean_points;
                 points[lane] = corrupt(points[lane], component, value);
-                let colors = shader.shade_batch(&batch_of(&points));
-                let terms = shader.terms_batch(&batch_of(&points));
+                let colors = shader.shade_batch(&PointBatch::from(points));
+                let terms = shader.terms_batch(&PointBatch::from(points));
                 for other in (0..8).filter(|&i| i != lane) {
                     let (got, want) = (lane_colors(&colors, other), lane_colors(&clean, other));
                     assert!(
@@ -202,19 +192,14 @@ fn a_non_finite_point_leaves_the_other_points_of_a_slice_unchanged() {
     let shader = Shader::new(&state).expect("a valid state");
     let base: Vec<Point> = (0..40).map(|i| ordinary_points()[i % 8]).collect();
     let shade = |points: &[Point]| {
-        let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
-        let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
-        let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
+        let columns = Columns::new(points);
         let (mut front, mut back) = (vec![Vec4::ZERO; 40], vec![Vec4::ZERO; 40]);
         let mut out = Outputs::new()
             .with(ColorOutput::Color, front.as_mut_slice())
             .with(ColorOutput::BackSecondary, back.as_mut_slice());
-        let source = AosPoints {
-            position: &position,
-            normal: &normal,
-            color: Some(&color),
-        };
-        shader.shade(&source, &mut out).expect("equal lengths");
+        shader
+            .shade(&columns.source(), &mut out)
+            .expect("equal lengths");
         drop(out);
         (front, back)
     };
@@ -243,13 +228,13 @@ fn a_non_finite_lane_is_nan_in_every_output() {
     let mut checked = 0;
     for (state_name, state) in states() {
         let shader = Shader::new(&state).expect("a valid state");
-        let clean = shader.shade_batch(&batch_of(&ordinary_points()));
+        let clean = shader.shade_batch(&PointBatch::from(ordinary_points()));
         for (component, value) in corruptions() {
             for lane in 0..8 {
                 let mut points = ordinary_points();
                 points[lane] = corrupt(points[lane], component, value);
                 let p = points[lane];
-                let colors = shader.shade_batch(&batch_of(&points));
+                let colors = shader.shade_batch(&PointBatch::from(points));
                 let kernel = lane_colors(&colors, lane);
                 if component >= 6 && state.color_material.is_none() {
                     // Without color material the point's color is not an input at all.
@@ -278,16 +263,8 @@ fn a_non_finite_lane_is_nan_in_every_output() {
                 // In 8 bits a NaN channel is 0, on both paths.
                 assert_eq!(rgba8(kernel[0]), [0; 4]);
                 let mut bytes = [[9u8; 4]; 8];
-                let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
-                let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
-                let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
-                let source = AosPoints {
-                    position: &position,
-                    normal: &normal,
-                    color: Some(&color),
-                };
                 shader
-                    .shade(&source, bytes.as_mut_slice())
+                    .shade(&Columns::new(&points).source(), bytes.as_mut_slice())
                     .expect("equal lengths");
                 assert_eq!(bytes[lane], [0; 4], "{state_name}: RGBA8 of a NaN lane");
                 checked += 1;
@@ -378,28 +355,15 @@ fn finite_positions_of_any_magnitude_give_finite_agreeing_colors() {
             );
         }
         // Shade through the driver and check finiteness, range and agreement.
-        let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
-        let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
-        let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
-        let source = AosPoints {
-            position: &position,
-            normal: &normal,
-            color: Some(&color),
-        };
-        let mut streams = vec![vec![Vec4::ZERO; points.len()]; 6];
-        {
-            let mut out = Outputs::new();
-            for (o, s) in checks::ALL_OUTPUTS.iter().zip(streams.iter_mut()) {
-                out = out.with(*o, s.as_mut_slice());
-            }
-            shader.shade(&source, &mut out).expect("equal lengths");
-        }
+        let columns = Columns::new(&points);
+        let source = columns.source();
+        let streams = shade_all_outputs(&shader, &source, points.len(), Vec4::ZERO);
         for (k, s) in streams.iter().enumerate() {
             for (i, c) in s.iter().enumerate() {
                 assert!(
                     c.is_finite(),
                     "{state_name}: {:?} of {:?} is {c}",
-                    checks::ALL_OUTPUTS[k],
+                    ColorOutput::ALL[k],
                     points[i]
                 );
                 if state.clamp_vertex_color {
@@ -407,7 +371,7 @@ fn finite_positions_of_any_magnitude_give_finite_agreeing_colors() {
                 }
             }
         }
-        let outputs: Vec<(ColorOutput, &[Vec4])> = checks::ALL_OUTPUTS
+        let outputs: Vec<(ColorOutput, &[Vec4])> = ColorOutput::ALL
             .iter()
             .zip(&streams)
             .map(|(o, s)| (*o, s.as_slice()))
@@ -455,11 +419,9 @@ fn finite_normals_inside_the_overflow_domain_give_finite_colors() {
     }
 }
 
-/// Relative agreement for the hand-computed values below (both paths are exact or within
-/// a few ulps here).
-fn close(got: Vec4, want: Vec4) -> bool {
-    (got - want).abs().cmple(want.abs() * 1e-6).all()
-}
+/// Relative agreement for the hand-computed values below: both paths are exact or within a
+/// few ulps here.
+const HAND_COMPUTED: f32 = 1e-6;
 
 /// A coefficient that would overflow: one light at (0, 0, 1) with k0 = 0.5 (att = 2), a
 /// point at the origin with normal (0, 0, 3e38), unclamped. n·VP = 3e38 saturates at
@@ -481,7 +443,7 @@ fn finite_input_gives_finite_output_even_when_a_coefficient_overflows() {
     let lit = 0.04 + 2f32.powi(41) * 0.8;
     let want = Vec4::new(lit, lit, 0.04, 1.0);
     assert!(
-        close(kernel, want) && close(reference, want),
+        close_rel(kernel, want, HAND_COMPUTED) && close_rel(reference, want, HAND_COMPUTED),
         "kernel {kernel}, reference {reference}, want {want}"
     );
 }
@@ -541,7 +503,7 @@ fn an_overflowing_unclamped_sum_saturates_at_f32_max() {
         let want =
             Vec4::new(f32::MAX, f32::MAX, 2f32.powi(120), 1.0) * Vec4::new(sign, sign, sign, 1.0);
         assert!(
-            close(kernel, want) && close(reference, want),
+            close_rel(kernel, want, HAND_COMPUTED) && close_rel(reference, want, HAND_COMPUTED),
             "sign {sign}: kernel {kernel}, reference {reference}, want {want}"
         );
     }
@@ -555,7 +517,7 @@ fn an_overflowing_point_to_light_vector_normalizes_to_zero() {
     let state = LightingState::with_lights([Light::positional(Vec3::new(2e38, 0.0, 0.0))]);
     let shader = Shader::new(&state).expect("a valid state");
     let v = Vec3::new(-2e38, 0.0, 0.0);
-    let batch = batch_of(&[Point::new(v, Vec3::X); 8]);
+    let batch = PointBatch::from([Point::new(v, Vec3::X); 8]);
     let kernel = &shader.terms_batch(&batch)[0].front.lights[0];
     let reference = &reference::terms(&state, v, Vec3::X).front.lights[0];
     assert_eq!(reference.n_dot_vp_signed, 0.0);

@@ -2,6 +2,10 @@
 //! and for lengths around the batch size and the task size.
 #![cfg(feature = "rayon")]
 
+mod common;
+
+use common::bits;
+
 use gl_lighting::scenarios::{SoaVertices, VertexGenerator};
 use gl_lighting::{
     AosPoints, ColorMaterial, Light, LightingState, Material, ShadeError, Shader, SoaColorsMut,
@@ -64,10 +68,6 @@ fn shaders() -> Vec<Shader> {
         .iter()
         .map(|s| Shader::new(s).unwrap())
         .collect()
-}
-
-fn bits(c: &[Vec4]) -> Vec<[u32; 4]> {
-    c.iter().map(|c| c.to_array().map(f32::to_bits)).collect()
 }
 
 fn par<P, O>(shader: &Shader, points: &P, out: O, grain: Option<usize>) -> Result<(), ShadeError>

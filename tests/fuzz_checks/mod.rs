@@ -10,14 +10,18 @@
 //! every float class occurs. The module only uses the crate's public API and `glam`, so it
 //! builds in the fuzz crate and in the main crate's tests alike.
 
+#[path = "../common/mod.rs"]
+pub mod common;
+
+use self::common::{Columns, same_color, same_colors, shade_all_outputs};
 use gl_lighting::drivers::LANES;
 use gl_lighting::reference::{self, Shaded, Terms};
 use gl_lighting::scene::Scene;
-use gl_lighting::verify::{self, Point};
+use gl_lighting::verify::{self, Point, lane_colors};
 use gl_lighting::{
-    AosPoints, BatchColors, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, ColorX8,
-    Face, Light, LightModel, LightingState, Material, Outputs, PointBatch, ShadeError, Shader,
-    SoaColorsMut, SoaPoints, StateErrorKind, Vec3x8, Vertex, rgba8,
+    AosPoints, BatchColors, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, Face,
+    Light, LightModel, LightingState, Material, Outputs, PointBatch, ShadeError, Shader,
+    SoaColorsMut, SoaPoints, StateErrorKind, Vertex, rgba8,
 };
 use glam::{Vec3, Vec4};
 
@@ -317,15 +321,6 @@ pub fn decode_point(input: &mut Input) -> Point {
     }
 }
 
-/// The 8 points as one kernel batch.
-pub fn batch_of(points: &[Point; LANES]) -> PointBatch {
-    PointBatch {
-        position: Vec3x8::from_vecs(points.map(|p| p.position)),
-        normal: Vec3x8::from_vecs(points.map(|p| p.normal)),
-        color: ColorX8::from_vecs(points.map(|p| p.color)),
-    }
-}
-
 /// True when everything the state reads of `p` is finite: its position and normal, and its
 /// color when color material is on.
 pub fn input_is_finite(state: &LightingState, p: &Point) -> bool {
@@ -450,22 +445,7 @@ pub fn rule_violations(state: &LightingState) -> Vec<(String, StateErrorKind)> {
 // Shading helpers
 // ---------------------------------------------------------------------------------------
 
-/// The six outputs of a batch, in the order of [`ColorOutput`].
-pub const ALL_OUTPUTS: [ColorOutput; 6] = [
-    ColorOutput::Color,
-    ColorOutput::Primary,
-    ColorOutput::Secondary,
-    ColorOutput::BackColor,
-    ColorOutput::BackPrimary,
-    ColorOutput::BackSecondary,
-];
-
-/// Every color of one lane of a batch result: the six outputs of [`ALL_OUTPUTS`].
-pub fn lane_colors(c: &BatchColors, lane: usize) -> [Vec4; 6] {
-    ALL_OUTPUTS.map(|o| o.select(c).lane(lane))
-}
-
-/// Every color of a reference result, in the order of [`ALL_OUTPUTS`]; the back colors are
+/// Every color of a reference result, in the order of [`ColorOutput::ALL`]; the back colors are
 /// zero without two-sided lighting, as the kernel writes them.
 pub fn reference_colors(s: &Shaded) -> [Vec4; 6] {
     let back = s.back.unwrap_or(reference::FaceColors {
@@ -483,22 +463,6 @@ pub fn reference_colors(s: &Shaded) -> [Vec4; 6] {
     ]
 }
 
-/// True when `a` and `b` are the same float bit for bit (so -0 differs from +0), except
-/// that any NaN equals any NaN: NaN payloads are not part of any result.
-pub fn same_float(a: f32, b: f32) -> bool {
-    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-}
-
-/// [`same_float`] for every channel.
-pub fn same_color(a: Vec4, b: Vec4) -> bool {
-    (0..4).all(|i| same_float(a[i], b[i]))
-}
-
-/// [`same_color`] for every output.
-fn same_colors(a: &[Vec4; 6], b: &[Vec4; 6]) -> bool {
-    a.iter().zip(b).all(|(a, b)| same_color(*a, *b))
-}
-
 /// Panics unless every channel of every color is finite, and in [0, 1] with clamping on.
 fn assert_colors_in_range(
     what: &str,
@@ -506,7 +470,7 @@ fn assert_colors_in_range(
     clamp: bool,
     context: &dyn Fn() -> String,
 ) {
-    for (o, c) in ALL_OUTPUTS.iter().zip(colors) {
+    for (o, c) in ColorOutput::ALL.iter().zip(colors) {
         assert!(
             c.is_finite(),
             "{what} {o:?} = {c} is not finite for finite input\n{}",
@@ -583,40 +547,25 @@ pub fn check_scene_json(data: &[u8]) {
 /// within the `verify` rules where [`comparable`] holds).
 fn check_points(shader: &Shader, points: &[Point], context: &dyn Fn() -> String) {
     let state = shader.state();
-    let n = points.len();
-    let position: Vec<Vec3> = points.iter().map(|p| p.position).collect();
-    let normal: Vec<Vec3> = points.iter().map(|p| p.normal).collect();
-    let color: Vec<Vec4> = points.iter().map(|p| p.color).collect();
-    let source = AosPoints {
-        position: &position,
-        normal: &normal,
-        color: Some(&color),
-    };
-    let mut streams = vec![vec![Vec4::NAN; n]; ALL_OUTPUTS.len()];
-    {
-        let mut outputs = Outputs::new();
-        for (o, s) in ALL_OUTPUTS.iter().zip(streams.iter_mut()) {
-            outputs = outputs.with(*o, s.as_mut_slice());
-        }
-        shader
-            .shade(&source, &mut outputs)
-            .unwrap_or_else(|e| panic!("equal lengths, but {e}"));
-    }
-    for (i, p) in points.iter().enumerate() {
+    let columns = Columns::new(points);
+    let streams = shade_all_outputs(shader, &columns.source(), points.len(), Vec4::NAN);
+    let driven: Vec<[Vec4; 6]> = (0..points.len())
+        .map(|i| common::point_colors(&streams, i))
+        .collect();
+    for (i, (p, driven)) in points.iter().zip(&driven).enumerate() {
         let kernel = lane_colors(&shader.shade_batch(&splat_batch(p)), 0);
-        let driven: [Vec4; 6] = core::array::from_fn(|k| streams[k][i]);
         assert!(
-            same_colors(&driven, &kernel),
+            same_colors(driven, &kernel),
             "point {i}: the slice driver gives {driven:?}, shade_batch {kernel:?}\n{}",
             context()
         );
         let r = reference::shade_colored(state, p.position, p.normal, p.color);
         let ctx = || format!("point {i} {p:?}\n{}", context());
         if !must_be_finite(state, p) {
-            assert_nan_everywhere(state, "slice driver", &driven, &ctx);
+            assert_nan_everywhere(state, "slice driver", driven, &ctx);
             assert_nan_everywhere(state, "reference", &reference_colors(&r), &ctx);
         } else {
-            assert_colors_in_range("kernel", &driven, state.clamp_vertex_color, &ctx);
+            assert_colors_in_range("kernel", driven, state.clamp_vertex_color, &ctx);
             assert_colors_in_range(
                 "reference",
                 &reference_colors(&r),
@@ -625,27 +574,10 @@ fn check_points(shader: &Shader, points: &[Point], context: &dyn Fn() -> String)
             );
         }
     }
-    let keep: Vec<usize> = (0..n).filter(|&i| comparable(state, &points[i])).collect();
-    let picked: Vec<Vec<Vec4>> = streams.iter().map(|s| pick(s, &keep)).collect();
-    let (kp, kn, kc) = (
-        pick(&position, &keep),
-        pick(&normal, &keep),
-        pick(&color, &keep),
-    );
-    let outputs: Vec<(ColorOutput, &[Vec4])> = ALL_OUTPUTS
-        .iter()
-        .zip(&picked)
-        .map(|(o, s)| (*o, s.as_slice()))
+    let keep: Vec<usize> = (0..points.len())
+        .filter(|&i| comparable(state, &points[i]))
         .collect();
-    let report = verify::compare_colors(
-        state,
-        &AosPoints {
-            position: &kp,
-            normal: &kn,
-            color: Some(&kc),
-        },
-        &outputs,
-    );
+    let report = verify::compare_point_colors(state, &pick(points, &keep), &pick(&driven, &keep));
     assert!(report.passed(), "{report}\n{}", context());
 }
 
@@ -656,7 +588,7 @@ fn pick<T: Copy>(v: &[T], keep: &[usize]) -> Vec<T> {
 
 /// A batch with `p` in every lane.
 fn splat_batch(p: &Point) -> PointBatch {
-    batch_of(&[*p; LANES])
+    PointBatch::from([*p; LANES])
 }
 
 // ---------------------------------------------------------------------------------------
@@ -805,8 +737,8 @@ pub fn check_state_validate(data: &[u8]) {
         }
     };
     let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
-    let _ = shader.shade_batch(&batch_of(&points));
-    let _ = shader.terms_batch(&batch_of(&points));
+    let _ = shader.shade_batch(&PointBatch::from(points));
+    let _ = shader.terms_batch(&PointBatch::from(points));
     for p in &points {
         let _ = reference::terms_colored(&state, p.position, p.normal, p.color).colors();
     }
@@ -827,7 +759,7 @@ pub fn check_kernel_vs_reference(data: &[u8]) {
     let shader = Shader::new(&state)
         .unwrap_or_else(|e| panic!("a state valid by construction was rejected: {e}\n{state:#?}"));
     let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
-    let batch = batch_of(&points);
+    let batch = PointBatch::from(points);
     let terms = shader.terms_batch(&batch);
     let colors = shader.shade_batch(&batch);
     let context = || format!("{state:#?}\npoints {points:#?}");
@@ -867,27 +799,8 @@ pub fn check_kernel_vs_reference(data: &[u8]) {
     let keep: Vec<usize> = (0..LANES)
         .filter(|&i| comparable(&state, &points[i]))
         .collect();
-    let pick = |f: &dyn Fn(&Point) -> Vec3| keep.iter().map(|&i| f(&points[i])).collect::<Vec<_>>();
-    let (kp, kn) = (pick(&|p| p.position), pick(&|p| p.normal));
-    let kc: Vec<Vec4> = keep.iter().map(|&i| points[i].color).collect();
-    let streams: Vec<Vec<Vec4>> = ALL_OUTPUTS
-        .iter()
-        .map(|o| keep.iter().map(|&i| o.select(&colors).lane(i)).collect())
-        .collect();
-    let outputs: Vec<(ColorOutput, &[Vec4])> = ALL_OUTPUTS
-        .iter()
-        .zip(&streams)
-        .map(|(o, s)| (*o, s.as_slice()))
-        .collect();
-    let report = verify::compare_colors(
-        &state,
-        &AosPoints {
-            position: &kp,
-            normal: &kn,
-            color: Some(&kc),
-        },
-        &outputs,
-    );
+    let lanes: Vec<[Vec4; 6]> = keep.iter().map(|&i| lane_colors(&colors, i)).collect();
+    let report = verify::compare_point_colors(&state, &pick(&points, &keep), &lanes);
     assert!(report.passed(), "{report}\n{}", context());
     check_lane_isolation(&shader, &points, &colors);
 }
@@ -933,9 +846,9 @@ pub fn check_lane_isolation(shader: &Shader, points: &[Point; LANES], colors: &B
             ORDINARY
         }
     });
-    let clean = shader.shade_batch(&batch_of(&replaced));
-    let clean_terms = shader.terms_batch(&batch_of(&replaced));
-    let terms = shader.terms_batch(&batch_of(points));
+    let clean = shader.shade_batch(&PointBatch::from(replaced));
+    let clean_terms = shader.terms_batch(&PointBatch::from(replaced));
+    let terms = shader.terms_batch(&PointBatch::from(*points));
     for lane in (0..LANES).filter(|&i| input_is_finite(state, &points[i])) {
         assert!(
             same_colors(&lane_colors(colors, lane), &lane_colors(&clean, lane)),
@@ -983,17 +896,10 @@ pub fn explain(state: &LightingState, points: &[Point]) {
             reference_colors(&r.colors()),
             kernel
         );
-        let outputs: Vec<(ColorOutput, &[Vec4])> = ALL_OUTPUTS
-            .iter()
-            .zip(&kernel)
-            .map(|(o, c)| (*o, core::slice::from_ref(c)))
-            .collect();
-        let source = AosPoints {
-            position: core::slice::from_ref(&p.position),
-            normal: core::slice::from_ref(&p.normal),
-            color: Some(core::slice::from_ref(&p.color)),
-        };
-        println!("  {}", verify::compare_colors(state, &source, &outputs));
+        println!(
+            "  {}",
+            verify::compare_point_colors(state, &[*p], &[kernel])
+        );
         if let Err(e) = verify::compare_terms(state, p, terms) {
             println!("  terms: {e}");
         }
@@ -1018,7 +924,7 @@ pub enum Sink {
     Vec4s,
     Rgba8,
     SoaColors,
-    /// `Outputs` with the given subset of [`ALL_OUTPUTS`] (a bit mask), each a `[Vec4]`,
+    /// `Outputs` with the given subset of [`ColorOutput::ALL`] (a bit mask), each a `[Vec4]`,
     /// plus one RGBA8 target of the color sum.
     Many(u8),
 }
@@ -1038,29 +944,29 @@ pub struct Mismatch {
 /// `verify` rules; with a mismatched length the call returns
 /// `ShadeError::LengthMismatch` with the right lengths and writes nothing.
 pub fn check_slices(data: &[u8]) {
-    let (shader, points, layout, sink, use_colors, wrapper, mismatch) = decode_slices(data);
-    run_slices(
-        &shader, &points, layout, sink, use_colors, wrapper, mismatch,
-    );
+    run_slices(&decode_slices(data));
 }
 
 /// Prints a `slices` input's state and points (see [`explain`]).
 pub fn explain_slices(data: &[u8]) {
-    let (shader, points, layout, sink, use_colors, wrapper, mismatch) = decode_slices(data);
-    println!("{layout:?} {sink:?} colors {use_colors} wrapper {wrapper} {mismatch:?}");
-    let colors_used = use_colors && !matches!(layout, Layout::Vertices);
-    explain(shader.state(), &as_shaded(&points, colors_used));
+    let case = decode_slices(data);
+    println!("{}", case.describe());
+    explain(case.shader.state(), &case.shaded_points());
 }
 
-pub type SlicesCase = (
-    Shader,
-    Vec<Point>,
-    Layout,
-    Sink,
-    bool,
-    bool,
-    Option<Mismatch>,
-);
+/// One decoded `slices` input.
+pub struct SlicesCase {
+    shader: Shader,
+    /// The points, `n` of them; the slices are built from them.
+    points: Vec<Point>,
+    layout: Layout,
+    sink: Sink,
+    /// Whether the input has per-point colors (not possible with [`Layout::Vertices`]).
+    use_colors: bool,
+    /// Whether to call the convenience wrapper where one exists for the combination.
+    wrapper: bool,
+    mismatch: Option<Mismatch>,
+}
 
 pub fn decode_slices(data: &[u8]) -> SlicesCase {
     let mut input = Input::new(data);
@@ -1094,237 +1000,377 @@ pub fn decode_slices(data: &[u8]) -> SlicesCase {
     let distinct = usize::from(input.byte() % 8) + 1;
     let pool: Vec<Point> = (0..distinct).map(|_| decode_point(&mut input)).collect();
     let points: Vec<Point> = (0..n).map(|i| pool[i % distinct]).collect();
-    (shader, points, layout, sink, use_colors, wrapper, mismatch)
-}
-
-/// The length of slice `i` of `count` slices: `n`, except the mismatched one.
-fn length(n: usize, i: usize, count: usize, mismatch: Option<Mismatch>) -> usize {
-    match mismatch {
-        Some(m) if usize::from(m.which) % count == i => n.saturating_add_signed(m.delta),
-        _ => n,
+    SlicesCase {
+        shader,
+        points,
+        layout,
+        sink,
+        use_colors,
+        wrapper,
+        mismatch,
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_slices(
-    shader: &Shader,
-    points: &[Point],
-    layout: Layout,
-    sink: Sink,
-    use_colors: bool,
-    wrapper: bool,
-    mismatch: Option<Mismatch>,
-) {
-    let n = points.len();
-    // Count the slices that can be mismatched: the inputs of the layout, then the outputs.
-    let inputs = match layout {
-        Layout::Soa => 6 + if use_colors { 4 } else { 0 },
-        Layout::Aos => 2 + usize::from(use_colors),
-        Layout::Vertices => 1,
-    };
-    let outputs = match sink {
-        Sink::Vec4s | Sink::Rgba8 => 1,
-        Sink::SoaColors => 4,
-        Sink::Many(mask) => (mask & 0x3F).count_ones() as usize + 1,
-    };
-    let slices = inputs + outputs;
-    // A mismatch of the point input itself (slice 0 of SoA, AoS positions, the vertices)
-    // changes the point count; the others are checked against it.
-    let len = |i: usize| length(n, i, slices, mismatch);
-    let mismatched = mismatch.is_some_and(|_| (0..slices).any(|i| len(i) != n));
-    // Cycle the points to the lengths asked for (a longer slice repeats them).
-    let cycled = |k: usize| -> Vec<Point> {
-        (0..k)
-            .map(|i| if n == 0 { ORDINARY } else { points[i % n] })
-            .collect()
-    };
-    let column = |k: usize, f: fn(&Point) -> f32| cycled(k).iter().map(f).collect::<Vec<f32>>();
-    let coords: [fn(&Point) -> f32; 10] = [
-        |p| p.position.x,
-        |p| p.position.y,
-        |p| p.position.z,
-        |p| p.normal.x,
-        |p| p.normal.y,
-        |p| p.normal.z,
-        |p| p.color.x,
-        |p| p.color.y,
-        |p| p.color.z,
-        |p| p.color.w,
-    ];
-    let soa: Vec<Vec<f32>> = (0..10)
-        .map(|i| column(if i < inputs { len(i) } else { n }, coords[i]))
-        .collect();
-    let aos_position: Vec<Vec3> = cycled(len(0)).iter().map(|p| p.position).collect();
-    let aos_normal: Vec<Vec3> = cycled(len(1)).iter().map(|p| p.normal).collect();
-    let aos_color: Vec<Vec4> = cycled(len(2)).iter().map(|p| p.color).collect();
-    let vertices: Vec<Vertex> = cycled(len(0))
-        .iter()
-        .map(|p| Vertex {
-            position: p.position.to_array(),
-            normal: p.normal.to_array(),
-        })
-        .collect();
-    // The point count the driver sees, and which colors it uses.
-    let source_len = match layout {
-        Layout::Soa => soa[0].len(),
-        Layout::Aos => aos_position.len(),
-        Layout::Vertices => vertices.len(),
-    };
-    let colors_used = use_colors && !matches!(layout, Layout::Vertices);
+impl SlicesCase {
+    /// The case's parameters, for a failure message.
+    fn describe(&self) -> String {
+        format!(
+            "n {}, {:?}, {:?}, colors {}, wrapper {}, {:?}",
+            self.points.len(),
+            self.layout,
+            self.sink,
+            self.use_colors,
+            self.wrapper,
+            self.mismatch
+        )
+    }
 
-    // Outputs prefilled with a sentinel, to see what was written.
-    const SENTINEL: f32 = -7.25;
-    const SENTINEL8: [u8; 4] = [0xA5; 4];
-    let out_len = |j: usize| len(inputs + j);
-    let mut vec4s = vec![Vec4::splat(SENTINEL); out_len(0)];
-    let mut rgba = vec![SENTINEL8; out_len(0)];
-    let mut soa_out: Vec<Vec<f32>> = (0..4).map(|j| vec![SENTINEL; out_len(j)]).collect();
-    let many_outputs: Vec<ColorOutput> = match sink {
-        Sink::Many(mask) => ALL_OUTPUTS
+    /// Whether the driver reads the per-point colors.
+    fn colors_used(&self) -> bool {
+        self.use_colors && !matches!(self.layout, Layout::Vertices)
+    }
+
+    /// The points as the driver shades them.
+    fn shaded_points(&self) -> Vec<Point> {
+        as_shaded(&self.points, self.colors_used())
+    }
+
+    /// How many input slices the layout has: the ones a mismatch can pick before the outputs.
+    fn input_slices(&self) -> usize {
+        match self.layout {
+            Layout::Soa => 6 + if self.use_colors { 4 } else { 0 },
+            Layout::Aos => 2 + usize::from(self.use_colors),
+            Layout::Vertices => 1,
+        }
+    }
+
+    /// How many output slices the sink has.
+    fn output_slices(&self) -> usize {
+        match self.sink {
+            Sink::Vec4s | Sink::Rgba8 => 1,
+            Sink::SoaColors => 4,
+            Sink::Many(mask) => (mask & 0x3F).count_ones() as usize + 1,
+        }
+    }
+
+    /// The length of slice `i`, counting the inputs first, then the outputs: `n`, except the
+    /// mismatched one.
+    fn len(&self, i: usize) -> usize {
+        let n = self.points.len();
+        match self.mismatch {
+            Some(m) if usize::from(m.which) % (self.input_slices() + self.output_slices()) == i => {
+                n.saturating_add_signed(m.delta)
+            }
+            _ => n,
+        }
+    }
+
+    /// Whether some slice's length differs from the point count (a delta that saturates at
+    /// 0 on an empty input changes nothing).
+    fn mismatched(&self) -> bool {
+        let slices = self.input_slices() + self.output_slices();
+        (0..slices).any(|i| self.len(i) != self.points.len())
+    }
+
+    /// The first `k` points, cycling (a longer slice repeats them; an empty input gives
+    /// [`ORDINARY`] points).
+    fn cycled(&self, k: usize) -> Vec<Point> {
+        let n = self.points.len();
+        (0..k)
+            .map(|i| if n == 0 { ORDINARY } else { self.points[i % n] })
+            .collect()
+    }
+}
+
+/// The input slices of a case, in every layout, at the lengths the case asks for.
+struct SliceInputs {
+    /// Position x, y, z, normal x, y, z, color r, g, b, a.
+    soa: Vec<Vec<f32>>,
+    aos_position: Vec<Vec3>,
+    aos_normal: Vec<Vec3>,
+    aos_color: Vec<Vec4>,
+    vertices: Vec<Vertex>,
+}
+
+impl SliceInputs {
+    fn new(case: &SlicesCase) -> Self {
+        let inputs = case.input_slices();
+        let coords: [fn(&Point) -> f32; 10] = [
+            |p| p.position.x,
+            |p| p.position.y,
+            |p| p.position.z,
+            |p| p.normal.x,
+            |p| p.normal.y,
+            |p| p.normal.z,
+            |p| p.color.x,
+            |p| p.color.y,
+            |p| p.color.z,
+            |p| p.color.w,
+        ];
+        // Slices the layout does not have keep the point count.
+        let soa = coords
             .iter()
             .enumerate()
-            .filter(|(k, _)| mask & (1 << k) != 0)
-            .map(|(_, o)| *o)
-            .collect(),
-        _ => Vec::new(),
-    };
-    let mut many: Vec<Vec<Vec4>> = many_outputs
-        .iter()
-        .enumerate()
-        .map(|(j, _)| vec![Vec4::splat(SENTINEL); out_len(j)])
-        .collect();
-    let mut many_rgba = vec![SENTINEL8; out_len(many_outputs.len())];
+            .map(|(i, f)| {
+                let k = if i < inputs {
+                    case.len(i)
+                } else {
+                    case.points.len()
+                };
+                case.cycled(k).iter().map(f).collect()
+            })
+            .collect();
+        Self {
+            soa,
+            aos_position: case
+                .cycled(case.len(0))
+                .iter()
+                .map(|p| p.position)
+                .collect(),
+            aos_normal: case.cycled(case.len(1)).iter().map(|p| p.normal).collect(),
+            aos_color: case.cycled(case.len(2)).iter().map(|p| p.color).collect(),
+            vertices: case
+                .cycled(case.len(0))
+                .iter()
+                .map(|p| Vertex {
+                    position: p.position.to_array(),
+                    normal: p.normal.to_array(),
+                })
+                .collect(),
+        }
+    }
 
-    let result = {
-        let soa_points = SoaPoints {
-            position: [&soa[0], &soa[1], &soa[2]],
-            normal: [&soa[3], &soa[4], &soa[5]],
-            color: use_colors.then(|| [&soa[6][..], &soa[7], &soa[8], &soa[9]]),
-        };
-        let aos_points = AosPoints {
-            position: &aos_position,
-            normal: &aos_normal,
-            color: use_colors.then_some(&aos_color[..]),
-        };
-        let [r, g, b, a] = &mut soa_out[..] else {
-            unreachable!()
-        };
-        let mut soa_colors = SoaColorsMut { r, g, b, a };
-        match (sink, layout) {
-            (Sink::Many(_), _) => {
-                let mut outputs = Outputs::new();
-                for (o, s) in many_outputs.iter().zip(many.iter_mut()) {
-                    outputs = outputs.with(*o, s.as_mut_slice());
-                }
-                outputs = outputs.with(ColorOutput::Color, many_rgba.as_mut_slice());
-                match layout {
-                    Layout::Soa => shader.shade(&soa_points, &mut outputs),
-                    Layout::Aos => shader.shade(&aos_points, &mut outputs),
-                    Layout::Vertices => shader.shade(vertices.as_slice(), &mut outputs),
-                }
-            }
-            // The convenience wrappers, where one exists for this combination.
-            (Sink::SoaColors, Layout::Soa) if wrapper && !use_colors => {
-                shader.shade_soa(soa_points.position, soa_points.normal, &mut soa_colors)
-            }
-            (Sink::Vec4s, Layout::Aos) if wrapper && !use_colors => {
-                shader.shade_aos(&aos_position, &aos_normal, &mut vec4s)
-            }
-            (Sink::Vec4s, Layout::Vertices) if wrapper => {
-                shader.shade_vertices(&vertices, &mut vec4s)
-            }
-            (Sink::Vec4s, _) => shade_any(
-                shader,
-                layout,
-                &soa_points,
-                &aos_points,
-                &vertices,
-                vec4s.as_mut_slice(),
-            ),
-            (Sink::Rgba8, _) => shade_any(
-                shader,
-                layout,
-                &soa_points,
-                &aos_points,
-                &vertices,
-                rgba.as_mut_slice(),
-            ),
-            (Sink::SoaColors, _) => shade_any(
-                shader,
-                layout,
-                &soa_points,
-                &aos_points,
-                &vertices,
-                &mut soa_colors,
-            ),
+    fn soa_points(&self, use_colors: bool) -> SoaPoints<'_> {
+        let s = &self.soa;
+        SoaPoints {
+            position: [&s[0], &s[1], &s[2]],
+            normal: [&s[3], &s[4], &s[5]],
+            color: use_colors.then(|| [&s[6][..], &s[7], &s[8], &s[9]]),
         }
-    };
-    let context = || {
-        format!(
-            "n {n}, {layout:?}, {sink:?}, colors {use_colors}, wrapper {wrapper}, {mismatch:?}\n{:#?}",
-            shader.state()
-        )
-    };
-    let untouched = vec4s.iter().all(|c| *c == Vec4::splat(SENTINEL))
-        && rgba.iter().all(|c| *c == SENTINEL8)
-        && soa_out.iter().flatten().all(|c| *c == SENTINEL)
-        && many.iter().flatten().all(|c| *c == Vec4::splat(SENTINEL))
-        && many_rgba.iter().all(|c| *c == SENTINEL8);
-    if mismatched {
-        match result {
-            Err(ShadeError::LengthMismatch {
-                what,
-                expected,
-                found,
-            }) => {
-                assert_eq!(
-                    expected,
-                    source_len,
-                    "{what}: wrong expected length\n{}",
-                    context()
-                );
-                assert_ne!(
-                    found,
-                    expected,
-                    "{what}: no mismatch reported\n{}",
-                    context()
-                );
-            }
-            Ok(()) => panic!("mismatched lengths accepted\n{}", context()),
+    }
+
+    fn aos_points(&self, use_colors: bool) -> AosPoints<'_> {
+        AosPoints {
+            position: &self.aos_position,
+            normal: &self.aos_normal,
+            color: use_colors.then_some(&self.aos_color[..]),
         }
-        assert!(untouched, "a failed call wrote output\n{}", context());
+    }
+
+    /// The point count the driver sees: the length of the layout's first slice.
+    fn source_len(&self, layout: Layout) -> usize {
+        match layout {
+            Layout::Soa => self.soa[0].len(),
+            Layout::Aos => self.aos_position.len(),
+            Layout::Vertices => self.vertices.len(),
+        }
+    }
+}
+
+/// A value no correct driver writes, to see what a call wrote.
+const SENTINEL: f32 = -7.25;
+const SENTINEL8: [u8; 4] = [0xA5; 4];
+
+/// Every output slice of every sink kind, prefilled with the sentinels, at the lengths the
+/// case asks for; the call uses those of its sink.
+struct SliceOutputs {
+    vec4s: Vec<Vec4>,
+    rgba: Vec<[u8; 4]>,
+    soa: Vec<Vec<f32>>,
+    /// The outputs of `Sink::Many`, each a `[Vec4]`, then one RGBA8 color sum.
+    many_outputs: Vec<ColorOutput>,
+    many: Vec<Vec<Vec4>>,
+    many_rgba: Vec<[u8; 4]>,
+}
+
+impl SliceOutputs {
+    fn new(case: &SlicesCase) -> Self {
+        let out_len = |j: usize| case.len(case.input_slices() + j);
+        let many_outputs: Vec<ColorOutput> = match case.sink {
+            Sink::Many(mask) => ColorOutput::ALL
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| mask & (1 << k) != 0)
+                .map(|(_, o)| *o)
+                .collect(),
+            _ => Vec::new(),
+        };
+        Self {
+            vec4s: vec![Vec4::splat(SENTINEL); out_len(0)],
+            rgba: vec![SENTINEL8; out_len(0)],
+            soa: (0..4).map(|j| vec![SENTINEL; out_len(j)]).collect(),
+            many: (0..many_outputs.len())
+                .map(|j| vec![Vec4::splat(SENTINEL); out_len(j)])
+                .collect(),
+            many_rgba: vec![SENTINEL8; out_len(many_outputs.len())],
+            many_outputs,
+        }
+    }
+
+    /// True when no output was written.
+    fn untouched(&self) -> bool {
+        self.vec4s.iter().all(|c| *c == Vec4::splat(SENTINEL))
+            && self.rgba.iter().all(|c| *c == SENTINEL8)
+            && self.soa.iter().flatten().all(|c| *c == SENTINEL)
+            && self
+                .many
+                .iter()
+                .flatten()
+                .all(|c| *c == Vec4::splat(SENTINEL))
+            && self.many_rgba.iter().all(|c| *c == SENTINEL8)
+    }
+}
+
+/// Calls the driver the case names, with its sink and layout.
+fn call_driver(
+    case: &SlicesCase,
+    inputs: &SliceInputs,
+    out: &mut SliceOutputs,
+) -> Result<(), ShadeError> {
+    let shader = &case.shader;
+    let (layout, use_colors) = (case.layout, case.use_colors);
+    let soa_points = inputs.soa_points(use_colors);
+    let aos_points = inputs.aos_points(use_colors);
+    let vertices = inputs.vertices.as_slice();
+    let [r, g, b, a] = &mut out.soa[..] else {
+        unreachable!("four channels")
+    };
+    let mut soa_colors = SoaColorsMut { r, g, b, a };
+    match (case.sink, layout) {
+        (Sink::Many(_), _) => {
+            let mut outputs = Outputs::new();
+            for (o, s) in out.many_outputs.iter().zip(out.many.iter_mut()) {
+                outputs = outputs.with(*o, s.as_mut_slice());
+            }
+            outputs = outputs.with(ColorOutput::Color, out.many_rgba.as_mut_slice());
+            shade_any(
+                shader,
+                layout,
+                &soa_points,
+                &aos_points,
+                vertices,
+                &mut outputs,
+            )
+        }
+        // The convenience wrappers, where one exists for this combination.
+        (Sink::SoaColors, Layout::Soa) if case.wrapper && !use_colors => {
+            shader.shade_soa(soa_points.position, soa_points.normal, &mut soa_colors)
+        }
+        (Sink::Vec4s, Layout::Aos) if case.wrapper && !use_colors => {
+            shader.shade_aos(&inputs.aos_position, &inputs.aos_normal, &mut out.vec4s)
+        }
+        (Sink::Vec4s, Layout::Vertices) if case.wrapper => {
+            shader.shade_vertices(vertices, &mut out.vec4s)
+        }
+        (Sink::Vec4s, _) => shade_any(
+            shader,
+            layout,
+            &soa_points,
+            &aos_points,
+            vertices,
+            out.vec4s.as_mut_slice(),
+        ),
+        (Sink::Rgba8, _) => shade_any(
+            shader,
+            layout,
+            &soa_points,
+            &aos_points,
+            vertices,
+            out.rgba.as_mut_slice(),
+        ),
+        (Sink::SoaColors, _) => shade_any(
+            shader,
+            layout,
+            &soa_points,
+            &aos_points,
+            vertices,
+            &mut soa_colors,
+        ),
+    }
+}
+
+fn run_slices(case: &SlicesCase) {
+    let inputs = SliceInputs::new(case);
+    let mut out = SliceOutputs::new(case);
+    let result = call_driver(case, &inputs, &mut out);
+    let context = || format!("{}\n{:#?}", case.describe(), case.shader.state());
+    if case.mismatched() {
+        check_rejected(result, inputs.source_len(case.layout), &out, &context);
         return;
     }
     assert_eq!(result, Ok(()), "{}", context());
-    // Every point against shade_batch with the point in every lane.
-    let shaded = as_shaded(points, colors_used);
+    let shaded = case.shaded_points();
+    check_written(case, &out, &shaded, &context);
+    // And against the reference, through the same checks as a scene's vertices.
+    check_points(&case.shader, &shaded, &context);
+}
+
+/// A call with a mismatched length: `LengthMismatch`, expecting the point count the driver
+/// sees and naming a slice of another length, with nothing written.
+fn check_rejected(
+    result: Result<(), ShadeError>,
+    source_len: usize,
+    out: &SliceOutputs,
+    context: &dyn Fn() -> String,
+) {
+    match result {
+        Err(ShadeError::LengthMismatch {
+            what,
+            expected,
+            found,
+        }) => {
+            assert_eq!(
+                expected,
+                source_len,
+                "{what}: wrong expected length\n{}",
+                context()
+            );
+            assert_ne!(
+                found,
+                expected,
+                "{what}: no mismatch reported\n{}",
+                context()
+            );
+        }
+        Ok(()) => panic!("mismatched lengths accepted\n{}", context()),
+    }
+    assert!(out.untouched(), "a failed call wrote output\n{}", context());
+}
+
+/// Every point of the sink's outputs is bitwise `shade_batch` with the point in every lane
+/// (RGBA8: `rgba8()` of it).
+fn check_written(
+    case: &SlicesCase,
+    out: &SliceOutputs,
+    shaded: &[Point],
+    context: &dyn Fn() -> String,
+) {
     for (i, &p) in shaded.iter().enumerate() {
-        let batch = shader.shade_batch(&splat_batch(&p));
+        let batch = case.shader.shade_batch(&splat_batch(&p));
         let expect = batch.front.color.lane(0);
         let ctx = || format!("point {i} {p:?}\n{}", context());
-        match sink {
+        match case.sink {
             Sink::Vec4s => assert!(
-                same_color(vec4s[i], expect),
+                same_color(out.vec4s[i], expect),
                 "{} != {expect}\n{}",
-                vec4s[i],
+                out.vec4s[i],
                 ctx()
             ),
-            Sink::Rgba8 => assert_eq!(rgba[i], rgba8(expect), "{}", ctx()),
+            Sink::Rgba8 => assert_eq!(out.rgba[i], rgba8(expect), "{}", ctx()),
             Sink::SoaColors => {
-                let got = Vec4::new(soa_out[0][i], soa_out[1][i], soa_out[2][i], soa_out[3][i]);
+                let s = &out.soa;
+                let got = Vec4::new(s[0][i], s[1][i], s[2][i], s[3][i]);
                 assert!(same_color(got, expect), "{got} != {expect}\n{}", ctx());
             }
             Sink::Many(_) => {
-                for (o, s) in many_outputs.iter().zip(&many) {
+                for (o, s) in out.many_outputs.iter().zip(&out.many) {
                     let e = o.select(&batch).lane(0);
                     assert!(same_color(s[i], e), "{o:?}: {} != {e}\n{}", s[i], ctx());
                 }
-                assert_eq!(many_rgba[i], rgba8(expect), "{}", ctx());
+                assert_eq!(out.many_rgba[i], rgba8(expect), "{}", ctx());
             }
         }
     }
-    // And against the reference, through the same checks as a scene's vertices.
-    check_points(shader, &shaded, &context);
 }
 
 /// The points as the drivers shade them: without per-point colors, every point has OpenGL's
