@@ -2102,4 +2102,81 @@ mod tests {
         out.colors[0][0] -= 1e-3;
         assert!(!compare_shade_output(&scene, &out).passed());
     }
+
+    /// Eight different points in front of a directional and a positional light, two-sided
+    /// with separate specular, so that all six outputs differ.
+    fn busy_batch() -> (LightingState, [Point; LANES]) {
+        let mut state = LightingState::with_lights([
+            Light::directional(Vec3::new(0.0, 0.6, 0.8)),
+            Light::positional(Vec3::new(1.0, 2.0, 0.0)),
+        ]);
+        state.material.specular = Vec4::splat(0.5);
+        state.material.shininess = 12.0;
+        state.light_model.two_side = true;
+        state.light_model.color_control = crate::state::ColorControl::SeparateSpecularColor;
+        let points = core::array::from_fn(|i| {
+            let t = i as f32;
+            Point::new(
+                Vec3::new(0.3 * t - 1.0, 0.5 - 0.1 * t, -4.0 - 0.2 * t),
+                Vec3::new(0.1 * t - 0.4, 0.5, 0.8).normalize(),
+            )
+        });
+        (state, points)
+    }
+
+    #[test]
+    fn a_batch_is_built_lane_by_lane_from_points() {
+        let (_, points) = busy_batch();
+        let batch = PointBatch::from(points);
+        for (i, p) in points.iter().enumerate() {
+            assert_eq!(batch.position.lane(i), p.position);
+            assert_eq!(batch.normal.lane(i), p.normal);
+            assert_eq!(batch.color.lane(i), p.color);
+        }
+    }
+
+    #[test]
+    fn compare_batch_passes_the_kernel_and_names_a_wrong_lane() {
+        let (state, points) = busy_batch();
+        let shader = crate::Shader::new(&state).unwrap();
+        let mut colors = shader.shade_batch(&PointBatch::from(points));
+        let report = compare_batch(&state, &points, &colors);
+        assert!(report.passed(), "{report}");
+        assert_eq!(report.values, LANES * 6 * 4);
+        let checks = check_batch(&state, &points, &colors).unwrap();
+        assert_eq!(checks.len(), LANES * 6 * 4);
+        assert!(checks.iter().all(|c| c.verdict != Verdict::Outside));
+        // Only the first points.len() lanes are compared: the others may hold anything.
+        assert!(compare_batch(&state, &points[..5], &colors).passed());
+
+        let mut g = colors.back.secondary.g.to_array();
+        g[5] += 0.01;
+        colors.back.secondary.g = crate::f32x8::new(g);
+        let report = compare_batch(&state, &points, &colors);
+        assert_eq!(report.failures, 1, "{report}");
+        let failure = report.failure.unwrap();
+        assert!(failure.starts_with("back_secondary[5].g"), "{failure}");
+        assert!(compare_batch(&state, &points[..5], &colors).passed());
+    }
+
+    #[test]
+    fn compare_point_colors_reports_a_count_mismatch_instead_of_panicking() {
+        let (state, points) = busy_batch();
+        let shader = crate::Shader::new(&state).unwrap();
+        let colors = shader.shade_batch(&PointBatch::from(points));
+        let nine: Vec<Point> = points.iter().chain(&points[..1]).copied().collect();
+        let report = compare_batch(&state, &nine, &colors);
+        assert!(!report.passed());
+        assert!(
+            report
+                .failure
+                .as_deref()
+                .is_some_and(|f| f.contains("has 8 colors, but there are 9 points")),
+            "{report}"
+        );
+        assert!(check_batch(&state, &nine, &colors).is_err());
+        let lanes: Vec<[Vec4; 6]> = (0..3).map(|i| lane_colors(&colors, i)).collect();
+        assert!(!compare_point_colors(&state, &points[..4], &lanes).passed());
+        assert!(compare_point_colors(&state, &points[..3], &lanes).passed());
+    }
 }

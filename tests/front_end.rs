@@ -1106,6 +1106,8 @@ mod properties {
             })
     }
 
+    // One property per normal mode, alike but for the mode, rather than a mode drawn by
+    // proptest: a failure names the mode, and every mode gets its 256 cases.
     proptest! {
         #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 

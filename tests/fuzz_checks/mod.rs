@@ -1221,6 +1221,29 @@ impl SliceOutputs {
     }
 }
 
+/// The case's input in its layout, borrowed for one call.
+struct Source<'a> {
+    layout: Layout,
+    soa: SoaPoints<'a>,
+    aos: AosPoints<'a>,
+    vertices: &'a [Vertex],
+}
+
+impl Source<'_> {
+    /// `Shader::shade` from the layout's input into `out`.
+    fn shade<O: gl_lighting::Output + ?Sized>(
+        &self,
+        shader: &Shader,
+        out: &mut O,
+    ) -> Result<(), ShadeError> {
+        match self.layout {
+            Layout::Soa => shader.shade(&self.soa, out),
+            Layout::Aos => shader.shade(&self.aos, out),
+            Layout::Vertices => shader.shade(self.vertices, out),
+        }
+    }
+}
+
 /// Calls the driver the case names, with its sink and layout.
 fn call_driver(
     case: &SlicesCase,
@@ -1228,64 +1251,39 @@ fn call_driver(
     out: &mut SliceOutputs,
 ) -> Result<(), ShadeError> {
     let shader = &case.shader;
-    let (layout, use_colors) = (case.layout, case.use_colors);
-    let soa_points = inputs.soa_points(use_colors);
-    let aos_points = inputs.aos_points(use_colors);
-    let vertices = inputs.vertices.as_slice();
+    let use_colors = case.use_colors;
+    let source = Source {
+        layout: case.layout,
+        soa: inputs.soa_points(use_colors),
+        aos: inputs.aos_points(use_colors),
+        vertices: &inputs.vertices,
+    };
     let [r, g, b, a] = &mut out.soa[..] else {
         unreachable!("four channels")
     };
     let mut soa_colors = SoaColorsMut { r, g, b, a };
-    match (case.sink, layout) {
+    match (case.sink, case.layout) {
         (Sink::Many(_), _) => {
             let mut outputs = Outputs::new();
             for (o, s) in out.many_outputs.iter().zip(out.many.iter_mut()) {
                 outputs = outputs.with(*o, s.as_mut_slice());
             }
             outputs = outputs.with(ColorOutput::Color, out.many_rgba.as_mut_slice());
-            shade_any(
-                shader,
-                layout,
-                &soa_points,
-                &aos_points,
-                vertices,
-                &mut outputs,
-            )
+            source.shade(shader, &mut outputs)
         }
         // The convenience wrappers, where one exists for this combination.
         (Sink::SoaColors, Layout::Soa) if case.wrapper && !use_colors => {
-            shader.shade_soa(soa_points.position, soa_points.normal, &mut soa_colors)
+            shader.shade_soa(source.soa.position, source.soa.normal, &mut soa_colors)
         }
         (Sink::Vec4s, Layout::Aos) if case.wrapper && !use_colors => {
             shader.shade_aos(&inputs.aos_position, &inputs.aos_normal, &mut out.vec4s)
         }
         (Sink::Vec4s, Layout::Vertices) if case.wrapper => {
-            shader.shade_vertices(vertices, &mut out.vec4s)
+            shader.shade_vertices(&inputs.vertices, &mut out.vec4s)
         }
-        (Sink::Vec4s, _) => shade_any(
-            shader,
-            layout,
-            &soa_points,
-            &aos_points,
-            vertices,
-            out.vec4s.as_mut_slice(),
-        ),
-        (Sink::Rgba8, _) => shade_any(
-            shader,
-            layout,
-            &soa_points,
-            &aos_points,
-            vertices,
-            out.rgba.as_mut_slice(),
-        ),
-        (Sink::SoaColors, _) => shade_any(
-            shader,
-            layout,
-            &soa_points,
-            &aos_points,
-            vertices,
-            &mut soa_colors,
-        ),
+        (Sink::Vec4s, _) => source.shade(shader, out.vec4s.as_mut_slice()),
+        (Sink::Rgba8, _) => source.shade(shader, out.rgba.as_mut_slice()),
+        (Sink::SoaColors, _) => source.shade(shader, &mut soa_colors),
     }
 }
 
@@ -1387,19 +1385,4 @@ fn as_shaded(points: &[Point], colors_used: bool) -> Vec<Point> {
             ..*p
         })
         .collect()
-}
-
-fn shade_any<O: gl_lighting::Output + ?Sized>(
-    shader: &Shader,
-    layout: Layout,
-    soa: &SoaPoints<'_>,
-    aos: &AosPoints<'_>,
-    vertices: &[Vertex],
-    out: &mut O,
-) -> Result<(), ShadeError> {
-    match layout {
-        Layout::Soa => shader.shade(soa, out),
-        Layout::Aos => shader.shade(aos, out),
-        Layout::Vertices => shader.shade(vertices, out),
-    }
 }
