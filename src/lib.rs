@@ -17,13 +17,45 @@
 //!
 //! ## Layout
 //!
+//! The modules build on each other in this order; none depends on a later one.
+//!
 //! - [`state`]: the GL state types with OpenGL's defaults, and validation.
-//! - [`reference`](mod@reference): the scalar reference path with its per-term breakdown.
+//! - [`reference`](mod@reference): the scalar reference path with its per-term breakdown,
+//!   the crate's definition of correct, and the decided edge cases.
 //! - [`Shader`]: the prepared state (everything that depends only on state, computed once)
-//!   and the 8-lane kernel ([`Shader::shade_batch`], [`Shader::terms_batch`]).
+//!   and the 8-lane kernel ([`Shader::shade_batch`], [`Shader::terms_batch`]) on the lane
+//!   types [`PointBatch`], [`Vec3x8`], [`ColorX8`] and [`BatchColors`].
 //! - [`drivers`]: slice drivers for SoA, AoS and interleaved input, `f32`, `Vec4` and RGBA8
-//!   output.
-//! - `scene` (feature `serde`): the JSON scene format.
+//!   output, several outputs at once ([`Outputs`]).
+//! - [`transform`]: the vertex front end, object-space points through the modelview and
+//!   normal matrices (`GL_RESCALE_NORMAL`, clip coordinates), fused with lighting, and
+//!   lights placed as `glLight` places them.
+//! - [`verify`]: the tolerance rules of the crate's own tests as a public toolkit, to hold
+//!   another implementation's terms or colors to the reference.
+//! - [`scenarios`]: the benchmark scenarios and their portable, deterministic vertex
+//!   generator.
+//! - `scene` (feature `serde`): the JSON scene format and its output format, specified in
+//!   the module's documentation (and in `docs/scene-format.md` in the repository).
+//! - `parallel` (feature `rayon`): `Shader::shade_par`, the slice drivers on all cores,
+//!   bit-for-bit the single-threaded result.
+//! - `strategies` (feature `proptest`): proptest strategies for valid lighting states and
+//!   for the points where the equation is delicate.
+//!
+//! Features: `serde` (default) for `scene` and the state types' `Serialize` /
+//! `Deserialize`; `rayon` for `parallel`; `proptest` for `strategies`.
+//!
+//! ## Where to change what
+//!
+//! A change to the equation starts in [`reference`](mod@reference), which the tests treat as
+//! the definition, then moves to the prepared state and the kernel (private modules
+//! `shader` and `kernel`), which must agree with it under the [`verify`] rules. A new light
+//! or material attribute touches, today: its field, default and validation in [`state`];
+//! its key in `scene` (and `docs/scene-format.md`); its term in
+//! [`reference`](mod@reference); its state-only constants in `shader` and its lane
+//! arithmetic in `kernel`; its range in [`verify`] (how far another implementation may
+//! be off); its generator in `strategies`; and the fuzz checks' state decoder
+//! (`tests/fuzz_checks/mod.rs`), which builds states from raw bytes. The drivers,
+//! `transform` and `parallel` only move points and colors, and need no change.
 //!
 //! ## Example
 //!

@@ -1,13 +1,13 @@
 //! The JSON scene format (feature `serde`): a whole lighting state plus the points to shade,
 //! and the output format for their colors.
 //!
-//! The format is specified in `shared/scene-format.md`: eye coordinates, colors as RGBA
-//! arrays, light positions homogeneous; every field optional with OpenGL's default,
-//! including `lights[0]` defaulting to white diffuse and specular while other lights default
-//! to black; unknown fields rejected. [`Scene::from_json`] parses, applies the defaults and
-//! validates, reporting the first problem in one line that names the field. The state types
-//! implement `Serialize` / `Deserialize` in the same format; serialization writes every key
-//! explicitly, and numbers in their shortest form that reads back as the same f32.
+//! [`Scene::from_json`] parses, applies OpenGL's defaults and validates, reporting the first
+//! problem in one line that names the field; [`ShadeOutput`] is the output format. The state
+//! types implement `Serialize` / `Deserialize` in the same format; serialization writes every
+//! key explicitly, and numbers in their shortest form that reads back as the same f32. The
+//! specification follows; it is also `docs/scene-format.md` in the repository.
+//!
+#![doc = include_str!("../docs/scene-format.md")]
 
 use crate::reference::Shaded;
 use crate::state::{
@@ -476,7 +476,7 @@ impl Scene {
     }
 }
 
-/// The colors of a shaded scene, in the output format of `shared/scene-format.md`.
+/// The colors of a shaded scene, in the output format (see the [module docs](self)).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShadeOutput {
