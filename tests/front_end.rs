@@ -40,7 +40,8 @@ fn diffuse_only(lights: impl IntoIterator<Item = Light>) -> LightingState {
 }
 
 // ---------------------------------------------------------------------------------------
-// Light placement (R7)
+// Light placement: glLight transforms a position (4x4, w included) and a spot direction
+// (upper 3x3) by the modelview current at the call, and lighting uses the result as stored
 // ---------------------------------------------------------------------------------------
 
 /// gluLookAt(eye = (4, 0, 3), center = 0, up = +y), worked by hand:

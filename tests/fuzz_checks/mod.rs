@@ -334,7 +334,7 @@ pub fn input_is_finite(state: &LightingState, p: &Point) -> bool {
 // ---------------------------------------------------------------------------------------
 
 /// Every rule of `LightingState::validate` that `state` breaks, as (field, kind), restated
-/// from the documentation of `src/state.rs` and `shared/scene-format.md` rather than from
+/// from the documentation of `src/state.rs` and `docs/scene-format.md` rather than from
 /// the code:
 ///
 /// - every number of the state is finite (NaN and infinities are rejected);
