@@ -1,0 +1,203 @@
+//! The tolerances, and the vocabulary of a comparison: points, quantities, steps and
+//! verdicts.
+
+use crate::reference;
+use core::fmt;
+use glam::{Vec3, Vec4};
+
+/// The relative tolerance of every term and final color channel: 1e-5.
+pub const RELATIVE_TOLERANCE: f32 = 1e-5;
+
+/// The absolute floor of the tolerance, for values near zero: 1e-6.
+pub const ABSOLUTE_TOLERANCE: f32 = 1e-6;
+
+/// How far two float32 implementations' unit vectors may differ, so how far a dot product
+/// n·u with one may differ per unit of |n|: 2.4e-7, about 2 ulp at 1 (2⁻²³ = 1.19e-7).
+///
+/// It is the base error of every power in the equation (t^spot_exponent and
+/// (n·ĥ)^shininess), which makes x^s near x = 1 differ by up to s·2.4e-7 relative, and the
+/// error of ĥ grows from it like 1/|h| (see the module docs).
+///
+/// A reciprocal square root refined by one Newton step does not meet it (relative error up
+/// to 2.9e-7, always short: at the steepest points, t or n·ĥ = 1 with exponent 128, its
+/// base can be 1 - 2⁻²² where a correctly rounded one is 1 + 2⁻²³, 3.6e-7 apart); the
+/// crate's kernel takes a second step, which removes the bias, and
+/// `tests/kernel_vs_reference.rs` keeps those points as tests.
+pub const UNIT_VECTOR_ERROR: f32 = 2.4e-7;
+
+/// How close the reference's quantity must be to a step (the f_i gate, the spot cone) for
+/// a disagreement about the side to be accepted: 1e-6.
+pub const STEP_EPSILON: f32 = 1e-6;
+
+/// The relative window around `f32::MIN_POSITIVE` and `f32::MAX` in which a squared length
+/// counts as at the zero-vector step: 1e-5.
+pub const ZERO_VECTOR_WINDOW: f64 = 1e-5;
+
+/// The tolerance between `a` and `b`: max([`RELATIVE_TOLERANCE`]·max(|a|, |b|),
+/// [`ABSOLUTE_TOLERANCE`]).
+pub fn tolerance(a: f32, b: f32) -> f32 {
+    (RELATIVE_TOLERANCE * finite_max(a.abs(), b.abs())).max(ABSOLUTE_TOLERANCE)
+}
+
+/// True when `a` and `b` agree under the plain rule (no widening): equal, or
+/// |a - b| <= [`tolerance`]`(a, b)`. NaN never agrees.
+pub fn within_tolerance(a: f32, b: f32) -> bool {
+    a == b || (a - b).abs() <= tolerance(a, b)
+}
+
+/// The larger of two magnitudes, ignoring infinities (so that a tolerance stays finite).
+pub(super) fn finite_max(a: f32, b: f32) -> f32 {
+    match (a.is_finite(), b.is_finite()) {
+        (true, true) => a.max(b),
+        (true, false) => a,
+        (false, true) => b,
+        (false, false) => 0.0,
+    }
+}
+
+/// A point to light: eye-space position and normal, and the current color that
+/// `GL_COLOR_MATERIAL` tracks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    /// Eye-space position V.
+    pub position: Vec3,
+    /// Eye-space normal n, as given (before `GL_NORMALIZE`).
+    pub normal: Vec3,
+    /// The current color (OpenGL's initial one is white, [`reference::DEFAULT_COLOR`]).
+    pub color: Vec4,
+}
+
+impl Point {
+    /// A point with OpenGL's initial current color, white.
+    pub fn new(position: Vec3, normal: Vec3) -> Self {
+        Self {
+            position,
+            normal,
+            color: reference::DEFAULT_COLOR,
+        }
+    }
+}
+
+/// One quantity of [`Terms`](reference::Terms).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// [`FaceTerms::base`](reference::FaceTerms::base): emission + scene ambient.
+    Base,
+    /// [`FaceTerms::alpha`](reference::FaceTerms::alpha).
+    Alpha,
+    /// [`LightTerms::attenuation`](reference::LightTerms::attenuation).
+    Attenuation,
+    /// [`LightTerms::spot`](reference::LightTerms::spot).
+    Spot,
+    /// [`LightTerms::specular_gate`](reference::LightTerms::specular_gate) (f_i).
+    SpecularGate,
+    /// [`LightTerms::n_dot_vp`](reference::LightTerms::n_dot_vp).
+    NDotVp,
+    /// [`LightTerms::n_dot_h`](reference::LightTerms::n_dot_h).
+    NDotH,
+    /// [`LightTerms::ambient`](reference::LightTerms::ambient).
+    Ambient,
+    /// [`LightTerms::diffuse`](reference::LightTerms::diffuse).
+    Diffuse,
+    /// [`LightTerms::specular`](reference::LightTerms::specular).
+    Specular,
+    /// [`LightTerms::n_dot_vp_signed`](reference::LightTerms::n_dot_vp_signed).
+    NDotVpSigned,
+    /// [`LightTerms::spot_cone_margin`](reference::LightTerms::spot_cone_margin).
+    SpotConeMargin,
+    /// [`LightTerms::half_length`](reference::LightTerms::half_length).
+    HalfLength,
+}
+
+impl Quantity {
+    /// Every quantity, in [`Terms`](reference::Terms) order.
+    pub const ALL: [Quantity; 13] = [
+        Quantity::Base,
+        Quantity::Alpha,
+        Quantity::Attenuation,
+        Quantity::Spot,
+        Quantity::SpecularGate,
+        Quantity::NDotVp,
+        Quantity::NDotH,
+        Quantity::Ambient,
+        Quantity::Diffuse,
+        Quantity::Specular,
+        Quantity::NDotVpSigned,
+        Quantity::SpotConeMargin,
+        Quantity::HalfLength,
+    ];
+
+    /// The field name in [`FaceTerms`](reference::FaceTerms) /
+    /// [`LightTerms`](reference::LightTerms).
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Base => "base",
+            Quantity::Alpha => "alpha",
+            Quantity::Attenuation => "attenuation",
+            Quantity::Spot => "spot",
+            Quantity::SpecularGate => "specular_gate",
+            Quantity::NDotVp => "n_dot_vp",
+            Quantity::NDotH => "n_dot_h",
+            Quantity::Ambient => "ambient",
+            Quantity::Diffuse => "diffuse",
+            Quantity::Specular => "specular",
+            Quantity::NDotVpSigned => "n_dot_vp_signed",
+            Quantity::SpotConeMargin => "spot_cone_margin",
+            Quantity::HalfLength => "half_length",
+        }
+    }
+
+    /// True for the quantities that depend on the halfway vector.
+    pub(super) fn uses_halfway(self) -> bool {
+        matches!(
+            self,
+            Quantity::NDotH | Quantity::Specular | Quantity::HalfLength
+        )
+    }
+}
+
+/// The unit vector whose zero-vector step a point is at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ZeroVector {
+    /// VP of a positional light: the point is (nearly) at the light.
+    ToLight,
+    /// VP_e with a local viewer: the point is (nearly) at the eye.
+    ToEye,
+    /// The normal with `GL_NORMALIZE`.
+    Normal,
+}
+
+/// A step function of the equation, at which a disagreement may be accepted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Step {
+    /// The f_i gate: n·VP within [`STEP_EPSILON`]·max(|n|, 1) of 0.
+    SpecularGate,
+    /// The spot cone: t - cos(cutoff) within [`STEP_EPSILON`] of 0.
+    SpotCone,
+    /// A vector at the zero-vector threshold.
+    ZeroVector(ZeroVector),
+}
+
+impl fmt::Display for Step {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Step::SpecularGate => f.write_str("the f_i gate (n.VP = 0)"),
+            Step::SpotCone => f.write_str("the spot cone boundary"),
+            Step::ZeroVector(ZeroVector::ToLight) => f.write_str("a zero VP (point at the light)"),
+            Step::ZeroVector(ZeroVector::ToEye) => f.write_str("a zero VP_e (point at the eye)"),
+            Step::ZeroVector(ZeroVector::Normal) => f.write_str("a zero normal"),
+        }
+    }
+}
+
+/// How a compared value fared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Verdict {
+    /// Within the tolerance of the reference.
+    Within,
+    /// Outside it, but accepted: the reference is at this step and the value matches the
+    /// other side.
+    AtStep(Step),
+    /// Outside the tolerance: a mismatch.
+    Outside,
+}
