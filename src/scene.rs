@@ -9,6 +9,7 @@
 //!
 #![doc = include_str!("../docs/scene-format.md")]
 
+use crate::drivers::ColorOutput;
 use crate::reference::Shaded;
 use crate::state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,
@@ -526,19 +527,26 @@ impl ShadeOutput {
         parse(json)
     }
 
+    /// Every stream with its output, in the order of [`ColorOutput::ALL`] (each output's
+    /// [`name`](ColorOutput::name) is its key); `None` where the file has no such stream.
+    #[must_use]
+    pub fn streams(&self) -> [(ColorOutput, Option<&Vec<[f32; 4]>>); 6] {
+        [
+            (ColorOutput::Color, Some(&self.colors)),
+            (ColorOutput::Primary, self.primary.as_ref()),
+            (ColorOutput::Secondary, self.secondary.as_ref()),
+            (ColorOutput::BackColor, self.back_colors.as_ref()),
+            (ColorOutput::BackPrimary, self.back_primary.as_ref()),
+            (ColorOutput::BackSecondary, self.back_secondary.as_ref()),
+        ]
+    }
+
     /// Writes the output as JSON, one color per line.
     pub fn to_json(&self) -> String {
         let mut out = String::from("{\n");
         let mut first = true;
-        let streams = [
-            ("colors", Some(&self.colors)),
-            ("primary", self.primary.as_ref()),
-            ("secondary", self.secondary.as_ref()),
-            ("back_colors", self.back_colors.as_ref()),
-            ("back_primary", self.back_primary.as_ref()),
-            ("back_secondary", self.back_secondary.as_ref()),
-        ];
-        for (name, stream) in streams {
+        for (output, stream) in self.streams() {
+            let name = output.name();
             let Some(stream) = stream else { continue };
             if !first {
                 out.push_str(",\n");

@@ -54,14 +54,22 @@ fn batch_lanes(points: &[Point], colors: &BatchColors) -> Vec<[Vec4; 6]> {
 }
 
 /// Points as the AoS columns [`check_colors`] reads.
-struct Columns {
+pub(super) struct Columns {
     position: Vec<Vec3>,
     normal: Vec<Vec3>,
     color: Vec<Vec4>,
 }
 
 impl Columns {
-    fn source(&self) -> AosPoints<'_> {
+    pub(super) fn new(points: &[Point]) -> Self {
+        Self {
+            position: points.iter().map(|p| p.position).collect(),
+            normal: points.iter().map(|p| p.normal).collect(),
+            color: points.iter().map(|p| p.color).collect(),
+        }
+    }
+
+    pub(super) fn source(&self) -> AosPoints<'_> {
         AosPoints {
             position: &self.position,
             normal: &self.normal,
@@ -75,11 +83,7 @@ fn columns_and_streams(
     points: &[Point],
     colors: &[[Vec4; 6]],
 ) -> (Columns, Vec<(ColorOutput, Vec<Vec4>)>) {
-    let columns = Columns {
-        position: points.iter().map(|p| p.position).collect(),
-        normal: points.iter().map(|p| p.normal).collect(),
-        color: points.iter().map(|p| p.color).collect(),
-    };
+    let columns = Columns::new(points);
     let streams = ColorOutput::ALL
         .iter()
         .enumerate()
@@ -88,7 +92,7 @@ fn columns_and_streams(
     (columns, streams)
 }
 
-fn as_outputs(streams: &[(ColorOutput, Vec<Vec4>)]) -> Vec<(ColorOutput, &[Vec4])> {
+pub(super) fn as_outputs(streams: &[(ColorOutput, Vec<Vec4>)]) -> Vec<(ColorOutput, &[Vec4])> {
     streams.iter().map(|(o, s)| (*o, s.as_slice())).collect()
 }
 

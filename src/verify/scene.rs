@@ -1,10 +1,13 @@
 //! The scene-file comparison (feature `serde`): another implementation's output file
 //! against a scene file.
 
+use super::batch::{Columns, as_outputs};
 use super::colors::*;
-use crate::drivers::{AosPoints, ColorOutput};
+use super::rules::Point;
+use crate::drivers::ColorOutput;
 use crate::reference;
-use glam::{Vec3, Vec4};
+use crate::scene::SceneVertex;
+use glam::Vec4;
 
 /// [`compare_colors`] for a scene file and another implementation's output file (feature
 /// `serde`): the streams present in `other` are compared, and the others the state produces
@@ -15,34 +18,29 @@ pub fn compare_shade_output(
     scene: &crate::scene::Scene,
     other: &crate::scene::ShadeOutput,
 ) -> Report {
-    let position: Vec<Vec3> = scene.vertices.iter().map(|v| v.position).collect();
-    let normal: Vec<Vec3> = scene.vertices.iter().map(|v| v.normal).collect();
-    let color: Vec<Vec4> = scene
-        .vertices
-        .iter()
-        .map(|v| v.color.unwrap_or(reference::DEFAULT_COLOR))
+    let points: Vec<Point> = scene.vertices.iter().map(|&v| v.into()).collect();
+    let columns = Columns::new(&points);
+    let streams: Vec<(ColorOutput, Vec<Vec4>)> = other
+        .streams()
+        .into_iter()
+        .filter_map(|(o, s)| s.map(|s| (o, s.iter().map(|&c| Vec4::from_array(c)).collect())))
         .collect();
-    let streams: Vec<(ColorOutput, Vec<Vec4>)> = [
-        (ColorOutput::Color, Some(&other.colors)),
-        (ColorOutput::Primary, other.primary.as_ref()),
-        (ColorOutput::Secondary, other.secondary.as_ref()),
-        (ColorOutput::BackColor, other.back_colors.as_ref()),
-        (ColorOutput::BackPrimary, other.back_primary.as_ref()),
-        (ColorOutput::BackSecondary, other.back_secondary.as_ref()),
-    ]
-    .into_iter()
-    .filter_map(|(o, s)| s.map(|s| (o, s.iter().map(|&c| Vec4::from_array(c)).collect())))
-    .collect();
-    let outputs: Vec<(ColorOutput, &[Vec4])> =
-        streams.iter().map(|(o, s)| (*o, s.as_slice())).collect();
     compare_streams(
         &scene.state,
-        &AosPoints {
-            position: &position,
-            normal: &normal,
-            color: Some(&color),
-        },
-        &outputs,
+        &columns.source(),
+        &as_outputs(&streams),
         false,
     )
+}
+
+impl From<SceneVertex> for Point {
+    /// The vertex as a point to light; without a color it has OpenGL's initial current
+    /// color, white.
+    fn from(v: SceneVertex) -> Self {
+        Point {
+            position: v.position,
+            normal: v.normal,
+            color: v.color.unwrap_or(reference::DEFAULT_COLOR),
+        }
+    }
 }

@@ -530,15 +530,7 @@ pub fn check_scene_json(data: &[u8]) {
         Ok(again) => assert_eq!(again, scene, "the scene changed through to_json:\n{json}"),
         Err(e) => panic!("to_json wrote a scene that does not read back: {e}\n{json}"),
     }
-    let points: Vec<Point> = scene
-        .vertices
-        .iter()
-        .map(|v| Point {
-            position: v.position,
-            normal: v.normal,
-            color: v.color.unwrap_or(reference::DEFAULT_COLOR),
-        })
-        .collect();
+    let points: Vec<Point> = scene.vertices.iter().map(|&v| Point::from(v)).collect();
     check_points(&shader, &points, &|| format!("scene {text:?}"));
 }
 
