@@ -563,3 +563,55 @@ impl ShadeOutput {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    fn output(two_side: bool, separate: bool) -> ShadeOutput {
+        let mut state = LightingState::with_lights([Light::light0()]);
+        state.light_model.two_side = two_side;
+        if separate {
+            state.light_model.color_control = ColorControl::SeparateSpecularColor;
+        }
+        state.material.specular = Vec4::splat(0.5);
+        let shaded: Vec<Shaded> = [Vec3::Z, Vec3::new(0.6, 0.0, 0.8)]
+            .map(|n| reference::shade(&state, Vec3::new(0.0, 0.0, -3.0), n))
+            .to_vec();
+        ShadeOutput::from_shaded(&state, &shaded)
+    }
+
+    #[test]
+    fn an_output_file_has_the_streams_of_its_state_in_order_and_reads_back() {
+        let all = output(true, true);
+        let json = all.to_json();
+        let names = [
+            "\"colors\"",
+            "\"primary\"",
+            "\"secondary\"",
+            "\"back_colors\"",
+            "\"back_primary\"",
+            "\"back_secondary\"",
+        ];
+        let at: Vec<usize> = names
+            .iter()
+            .map(|n| {
+                json.find(n)
+                    .unwrap_or_else(|| panic!("{n} missing:\n{json}"))
+            })
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");
+        assert_eq!(ShadeOutput::from_json(&json).unwrap(), all);
+
+        let front = output(false, false);
+        let json = front.to_json();
+        assert!(json.contains("\"colors\""));
+        assert!(names[1..].iter().all(|n| !json.contains(n)), "{json}");
+        assert_eq!(ShadeOutput::from_json(&json).unwrap(), front);
+        assert_eq!(
+            front.streams().map(|(_, s)| s.is_some()),
+            [true, false, false, false, false, false]
+        );
+    }
+}
