@@ -1,14 +1,15 @@
 //! The JSON scene format (feature `serde`): a whole lighting state plus the points to shade,
 //! and the output format for their colors.
 //!
-//! The format is specified in `shared/scene-format.md`: eye coordinates, colors as RGBA
-//! arrays, light positions homogeneous; every field optional with OpenGL's default,
-//! including `lights[0]` defaulting to white diffuse and specular while other lights default
-//! to black; unknown fields rejected. [`Scene::from_json`] parses, applies the defaults and
-//! validates, reporting the first problem in one line that names the field. The state types
-//! implement `Serialize` / `Deserialize` in the same format; serialization writes every key
-//! explicitly, and numbers in their shortest form that reads back as the same f32.
+//! [`Scene::from_json`] parses, applies OpenGL's defaults and validates, reporting the first
+//! problem in one line that names the field; [`ShadeOutput`] is the output format. The state
+//! types implement `Serialize` / `Deserialize` in the same format; serialization writes every
+//! key explicitly, and numbers in their shortest form that reads back as the same f32. The
+//! specification follows; it is also `docs/scene-format.md` in the repository.
+//!
+#![doc = include_str!("../docs/scene-format.md")]
 
+use crate::drivers::ColorOutput;
 use crate::reference::Shaded;
 use crate::state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,
@@ -476,7 +477,7 @@ impl Scene {
     }
 }
 
-/// The colors of a shaded scene, in the output format of `shared/scene-format.md`.
+/// The colors of a shaded scene, in the output format (see the [module docs](self)).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShadeOutput {
@@ -526,19 +527,26 @@ impl ShadeOutput {
         parse(json)
     }
 
+    /// Every stream with its output, in the order of [`ColorOutput::ALL`] (each output's
+    /// [`name`](ColorOutput::name) is its key); `None` where the file has no such stream.
+    #[must_use]
+    pub fn streams(&self) -> [(ColorOutput, Option<&Vec<[f32; 4]>>); 6] {
+        [
+            (ColorOutput::Color, Some(&self.colors)),
+            (ColorOutput::Primary, self.primary.as_ref()),
+            (ColorOutput::Secondary, self.secondary.as_ref()),
+            (ColorOutput::BackColor, self.back_colors.as_ref()),
+            (ColorOutput::BackPrimary, self.back_primary.as_ref()),
+            (ColorOutput::BackSecondary, self.back_secondary.as_ref()),
+        ]
+    }
+
     /// Writes the output as JSON, one color per line.
     pub fn to_json(&self) -> String {
         let mut out = String::from("{\n");
         let mut first = true;
-        let streams = [
-            ("colors", Some(&self.colors)),
-            ("primary", self.primary.as_ref()),
-            ("secondary", self.secondary.as_ref()),
-            ("back_colors", self.back_colors.as_ref()),
-            ("back_primary", self.back_primary.as_ref()),
-            ("back_secondary", self.back_secondary.as_ref()),
-        ];
-        for (name, stream) in streams {
+        for (output, stream) in self.streams() {
+            let name = output.name();
             let Some(stream) = stream else { continue };
             if !first {
                 out.push_str(",\n");
@@ -553,5 +561,57 @@ impl ShadeOutput {
         }
         out.push_str("\n}\n");
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    fn output(two_side: bool, separate: bool) -> ShadeOutput {
+        let mut state = LightingState::with_lights([Light::light0()]);
+        state.light_model.two_side = two_side;
+        if separate {
+            state.light_model.color_control = ColorControl::SeparateSpecularColor;
+        }
+        state.material.specular = Vec4::splat(0.5);
+        let shaded: Vec<Shaded> = [Vec3::Z, Vec3::new(0.6, 0.0, 0.8)]
+            .map(|n| reference::shade(&state, Vec3::new(0.0, 0.0, -3.0), n))
+            .to_vec();
+        ShadeOutput::from_shaded(&state, &shaded)
+    }
+
+    #[test]
+    fn an_output_file_has_the_streams_of_its_state_in_order_and_reads_back() {
+        let all = output(true, true);
+        let json = all.to_json();
+        let names = [
+            "\"colors\"",
+            "\"primary\"",
+            "\"secondary\"",
+            "\"back_colors\"",
+            "\"back_primary\"",
+            "\"back_secondary\"",
+        ];
+        let at: Vec<usize> = names
+            .iter()
+            .map(|n| {
+                json.find(n)
+                    .unwrap_or_else(|| panic!("{n} missing:\n{json}"))
+            })
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{json}");
+        assert_eq!(ShadeOutput::from_json(&json).unwrap(), all);
+
+        let front = output(false, false);
+        let json = front.to_json();
+        assert!(json.contains("\"colors\""));
+        assert!(names[1..].iter().all(|n| !json.contains(n)), "{json}");
+        assert_eq!(ShadeOutput::from_json(&json).unwrap(), front);
+        assert_eq!(
+            front.streams().map(|(_, s)| s.is_some()),
+            [true, false, false, false, false, false]
+        );
     }
 }

@@ -60,7 +60,7 @@ fn edges() -> Vec<f32> {
         41.0,
         FACTOR_LIMIT,
         1.0 / FACTOR_LIMIT,
-        math::TWO_POW_MINUS_64,
+        crate::reference::FLUSH_LIMIT,
         8_388_608.0,
     ];
     for x in [
@@ -321,8 +321,8 @@ pub(super) fn check_math<L: Lanes>() {
         each_lane("Exponent::pow", &args, &got, |_, [x], got| {
             let exact = f64::from(x).powf(f64::from(s));
             let (err, bound) = match (exponent, exact) {
-                (Exponent::Integer(n), 1e-6..) => (rel(got, exact), f64::from(n) * 2.4e-7),
-                (Exponent::Integer(n), _) => {
+                (Exponent::Integer { n, .. }, 1e-6..) => (rel(got, exact), f64::from(n) * 2.4e-7),
+                (Exponent::Integer { n, .. }, _) => {
                     ((f64::from(got) - exact).abs(), f64::from(n) * 2.4e-7)
                 }
                 (_, 0.05..) => (rel(got, exact), 1e-6),
