@@ -10,7 +10,7 @@
 //! point gets bit-for-bit what it would get in a full batch, and nothing is read or written
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
-use crate::kernel::lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 use crate::kernel::simd::Pair;
 use crate::shader::Shader;
 use core::fmt;

@@ -96,6 +96,7 @@
 
 #![deny(missing_docs)]
 
+mod batch;
 pub mod drivers;
 mod kernel;
 #[cfg(feature = "rayon")]
@@ -111,11 +112,11 @@ pub mod strategies;
 pub mod transform;
 pub mod verify;
 
+pub use batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 pub use drivers::{
     AosPoints, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError, SoaColorsMut,
     SoaPoints, Vertex, rgba8,
 };
-pub use kernel::lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 pub use shader::{Shader, instruction_set};
 pub use state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,

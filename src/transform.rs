@@ -81,10 +81,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use crate::batch::{PointBatch, Vec3x8};
 use crate::drivers::{
     AosPoints, LANES, Output, PointSource, ShadeError, SoaColorsMut, SoaPoints, Vertex,
 };
-use crate::kernel::lanes::{PointBatch, Vec3x8};
 use crate::reference::{self, Shaded};
 use crate::shader::Shader;
 use crate::state::{Light, LightingState};
@@ -223,7 +223,7 @@ impl std::error::Error for TransformError {}
 /// The prepared matrices, splatted across the 8 lanes once at setup. Column-major like
 /// glam: `modelview[c][r]` is row r of column c.
 #[derive(Clone, Copy)]
-struct Lanes {
+struct SplatMatrices {
     /// Rows x, y, z of the modelview (eye w is not used by lighting).
     modelview: [[f32x8; 3]; 4],
     /// The normal matrix, rescale factor folded in.
@@ -240,7 +240,7 @@ pub struct Transform {
     normal_matrix: Mat3,
     rescale_factor: f32,
     modelview_projection: Mat4,
-    lanes: Lanes,
+    lanes: SplatMatrices,
 }
 
 impl fmt::Debug for Transform {
@@ -316,7 +316,7 @@ impl Transform {
         let modelview_projection = (state.projection.as_dmat4() * modelview).as_mat4();
         let splat = |v: f32| f32x8::splat(v);
         let mv = &state.modelview;
-        let lanes = Lanes {
+        let lanes = SplatMatrices {
             modelview: core::array::from_fn(|c| core::array::from_fn(|r| splat(mv.col(c)[r]))),
             normal: core::array::from_fn(|c| {
                 core::array::from_fn(|r| splat(lane_normal.col(c)[r]))

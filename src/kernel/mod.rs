@@ -11,15 +11,15 @@
 //! f_i gate, the spot cone, zero vectors) are masks.
 
 pub(crate) mod backend;
-pub(crate) mod lanes;
+
 pub(crate) mod math;
 pub(crate) mod simd;
 
+use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
-use lanes::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 use simd::Lanes;
 use wide::f32x8;
 

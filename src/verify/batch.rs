@@ -3,8 +3,8 @@
 use super::VerifyError;
 use super::colors::*;
 use super::rules::*;
+use crate::batch::{BatchColors, PointBatch};
 use crate::drivers::{AosPoints, ColorOutput, LANES};
-use crate::kernel::lanes::{BatchColors, PointBatch};
 use crate::state::LightingState;
 use glam::{Vec3, Vec4};
 
