@@ -11,7 +11,7 @@
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
-use crate::kernel::simd::Pair;
+use crate::kernel::lanes::Pair;
 use crate::shader::Shader;
 use core::fmt;
 use glam::{Vec3, Vec4};

@@ -9,7 +9,7 @@
 //! exponents use repeated squaring. Everything is generic over [`Lanes`] and uses only
 //! operations every `wide` backend has (SSE2 included).
 
-use super::simd::Lanes;
+use super::lanes::Lanes;
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 
 /// `1 / sqrt(x)` to within about one ulp, for normal, finite `x > 0`.

@@ -12,15 +12,15 @@
 
 pub(crate) mod backend;
 
+pub(crate) mod lanes;
 pub(crate) mod math;
-pub(crate) mod simd;
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
-use simd::Lanes;
+use lanes::Lanes;
 use wide::f32x8;
 
 /// A 3-vector (or an RGB color) in lanes of `L`.
@@ -630,7 +630,7 @@ impl Shader {
     }
 
     /// Lights `L::BATCHES` batches in one pass of the kernel, interleaving their dependency
-    /// chains (see `kernel::simd`), and hands batch k's colors to `emit(k, colors)`; each is
+    /// chains (see `kernel::lanes`), and hands batch k's colors to `emit(k, colors)`; each is
     /// bit-for-bit what [`Shader::shade_batch`] gives. Inlined into each driver, so the
     /// colors an output does not read are never stored.
     #[inline(always)]

@@ -21,7 +21,7 @@
 //! that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
-use crate::kernel::simd::Lanes;
+use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
 use wide::f32x8;

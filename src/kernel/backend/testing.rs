@@ -5,8 +5,8 @@
 //! function, compiles them (and the backend's intrinsics) with its features, as the kernel's
 //! entry points will.
 
+use crate::kernel::lanes::Lanes;
 use crate::kernel::math::{self, Exponent};
-use crate::kernel::simd::Lanes;
 use crate::reference::FACTOR_LIMIT;
 use wide::f32x8;
 
