@@ -11,7 +11,9 @@
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
-use crate::kernel::lanes::Pair;
+use crate::kernel::backend::{LaneTask, MAX_GROUP_BATCHES};
+use crate::kernel::lanes::Lanes;
+use crate::kernel::prepared::Prepared;
 use crate::shader::Shader;
 use core::fmt;
 use glam::{Vec3, Vec4};
@@ -19,18 +21,6 @@ use wide::{f32x8, i32x8};
 
 /// Points per batch: the kernel's lane count.
 pub const LANES: usize = 8;
-
-/// Batches per kernel pass in the drivers, and the lane type that holds them: four where
-/// AVX-512's 32 vector registers hold four batches' dependency chains, two elsewhere
-/// (measured: with 16 registers the spills of four cost more than the overlap gains).
-#[cfg(target_feature = "avx512f")]
-const GROUP: usize = 4;
-#[cfg(target_feature = "avx512f")]
-type Group = Pair<Pair<f32x8>>;
-#[cfg(not(target_feature = "avx512f"))]
-const GROUP: usize = 2;
-#[cfg(not(target_feature = "avx512f"))]
-type Group = Pair<f32x8>;
 
 /// A slice driver's error.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -506,6 +496,65 @@ impl Output for Outputs<'_> {
     }
 }
 
+/// One pass of a driver over `n` points: groups of batches while they last, then the
+/// backend's smallest unit, whose lanes past the end are padding.
+struct Drive<'a, P: ?Sized, O: ?Sized> {
+    prepared: &'a Prepared,
+    points: &'a P,
+    out: &'a mut O,
+    n: usize,
+}
+
+impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<G: Lanes, U: Lanes>(self) {
+        let Drive {
+            prepared,
+            points,
+            out,
+            n,
+        } = self;
+        let mut start = 0;
+        // Full groups: bit-for-bit the same colors as one unit at a time, with independent
+        // work for the core to overlap.
+        while n - start >= G::BATCHES * LANES {
+            let mut batches = [PointBatch::default(); MAX_GROUP_BATCHES];
+            for (k, b) in batches[..G::BATCHES].iter_mut().enumerate() {
+                *b = points.load(start + k * LANES, LANES);
+            }
+            prepared.shade_group::<G>(&batches[..G::BATCHES], |k, c| {
+                out.store(start + k * LANES, LANES, &c)
+            });
+            start += G::BATCHES * LANES;
+        }
+        while start < n {
+            let mut batches = [pad_batch(); MAX_GROUP_BATCHES];
+            let mut counts = [0; MAX_GROUP_BATCHES];
+            for k in 0..U::BATCHES {
+                let first = start + k * LANES;
+                if first < n {
+                    counts[k] = (n - first).min(LANES);
+                    batches[k] = points.load(first, counts[k]);
+                }
+            }
+            prepared.shade_group::<U>(&batches[..U::BATCHES], |k, c| {
+                if counts[k] > 0 {
+                    out.store(start + k * LANES, counts[k], &c);
+                }
+            });
+            start += U::BATCHES * LANES;
+        }
+    }
+}
+
+/// A batch of padding points only.
+#[inline(always)]
+fn pad_batch() -> PointBatch {
+    PointBatch::new(Vec3x8::splat(PAD_POSITION), Vec3x8::splat(PAD_NORMAL))
+}
+
 impl Shader {
     /// Shades every point of `points` into `out`, 8 at a time.
     ///
@@ -519,23 +568,12 @@ impl Shader {
     {
         let n = points.len()?;
         out.check_len(n)?;
-        let mut start = 0;
-        // Groups of batches per kernel pass while they last (bit-for-bit the same colors as
-        // one at a time, with independent work for the core to overlap).
-        while n - start >= GROUP * LANES {
-            let mut batches = [PointBatch::default(); GROUP];
-            for (k, b) in batches.iter_mut().enumerate() {
-                *b = points.load(start + k * LANES, LANES);
-            }
-            self.shade_group::<Group>(&batches, |k, c| out.store(start + k * LANES, LANES, &c));
-            start += GROUP * LANES;
-        }
-        while start < n {
-            let count = (n - start).min(LANES);
-            let colors = self.shade_batch(&points.load(start, count));
-            out.store(start, count, &colors);
-            start += count;
-        }
+        self.run(Drive {
+            prepared: &self.prepared,
+            points,
+            out,
+            n,
+        });
         Ok(())
     }
 

@@ -117,6 +117,7 @@ pub use drivers::{
     AosPoints, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError, SoaColorsMut,
     SoaPoints, Vertex, rgba8,
 };
+pub use kernel::backend::{Backend, BackendError};
 pub use shader::{Shader, instruction_set};
 pub use state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,

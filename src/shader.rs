@@ -1,260 +1,125 @@
-//! Prepared state: [`Shader::new`] validates a [`LightingState`] and precomputes, once,
-//! everything that depends only on state, as Mesa's TnL does on a state change.
-//!
-//! Per light and face: the material × light color products (saturated at ±`FACTOR_LIMIT`,
-//! as the reference's are). Per face: emission + material ambient × scene ambient, and the
-//! shininess. Per light: its position divided by w, its kind (directional or positional),
-//! its attenuation (a constant when the linear and quadratic factors are zero), its
-//! normalized spot direction and cos(cutoff), and for a directional light the constant VP,
-//! spot factor and, with an infinite viewer, the constant halfway vector. The kernel (`kernel`) then does only per-point work.
+//! [`Shader`]: a validated lighting state, prepared once for the kernel, and the backend
+//! that runs it. Its batch entry points ([`Shader::shade_batch`], [`Shader::terms_batch`])
+//! live here; the slice drivers are in [`drivers`](crate::drivers).
 
-use crate::kernel::math::Exponent;
-use crate::reference::{
-    FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product,
-};
-use crate::state::{ColorMaterialMode, LightingState, Material, StateError};
-use glam::{Vec3, Vec4Swizzles};
+use crate::batch::{BatchColors, PointBatch};
+use crate::kernel::backend::{Backend, BackendError, LaneTask, MAX_GROUP_BATCHES};
+use crate::kernel::lanes::Lanes;
+use crate::kernel::prepared::Prepared;
+use crate::reference::Terms;
+use crate::state::{LightingState, StateError};
 
 /// A validated lighting state, prepared for the SIMD kernel and the slice drivers.
 ///
+/// Preparing is cheap (validation builds no string unless a field is bad; a few hundred
+/// nanoseconds for eight lights), so a GL emulation layer can make one per state change.
+/// A `Shader` is immutable, `Send` and `Sync`: one can shade from many threads at once.
+///
 /// ```
-/// use gl_lighting::{Light, LightingState, Shader};
+/// use gl_lighting::{Backend, Light, LightingState, Shader};
 /// let shader = Shader::new(&LightingState::with_lights([Light::light0()])).unwrap();
 /// assert_eq!(shader.state().lights.len(), 1);
+/// // The same colors on every machine: the portable backend.
+/// let portable = shader.with_backend(Backend::Portable).unwrap();
+/// assert_eq!(portable.backend(), Backend::Portable);
 /// ```
 #[derive(Clone, Debug)]
 pub struct Shader {
-    pub(crate) state: LightingState,
-    pub(crate) lights: Vec<PreparedLight>,
-    /// The front face, then the back face (a copy of the front without two-sided lighting).
-    pub(crate) faces: [PreparedFace; 2],
-    pub(crate) two_sided: bool,
-    pub(crate) local_viewer: bool,
-    pub(crate) separate_specular: bool,
-    pub(crate) clamp_vertex_color: bool,
-    pub(crate) normalize: bool,
+    state: LightingState,
+    pub(crate) prepared: Prepared,
+    /// Always one the CPU supports ([`Backend::check`]).
+    backend: Backend,
 }
 
-#[derive(Clone, Debug)]
-pub(crate) struct PreparedFace {
-    pub material: Material,
-    /// The property that follows the point color under color material, if any.
-    pub tracks: Option<ColorMaterialMode>,
-    /// Whether the ambient, diffuse and specular products follow the point color.
-    pub tracked: [bool; 3],
-    /// emission + ambient × scene ambient.
-    pub base: Vec3,
-    pub emission: Vec3,
-    pub scene_ambient: Vec3,
-    pub ambient_times_scene: Vec3,
-    pub shininess: Exponent,
-}
-
-#[derive(Clone, Debug)]
-pub(crate) struct PreparedLight {
-    pub geometry: LightGeometry,
-    /// The light's ambient, diffuse and specular RGB.
-    pub color: [Vec3; 3],
-    /// Per face: material × light ambient, diffuse and specular.
-    pub products: [[Vec3; 3]; 2],
-}
-
-#[derive(Clone, Debug)]
-pub(crate) enum LightGeometry {
-    /// w = 0: VP is the same for every point, and so is the spot factor.
-    Directional {
-        vp: Vec3,
-        /// normalize(VP + (0, 0, 1)), used with an infinite viewer.
-        h_infinite: Vec3,
-        /// |VP + (0, 0, 1)|.
-        half_length: f32,
-        spot: f32,
-        spot_cone_margin: f32,
-    },
-    /// w != 0: the light sits at `position` (already divided by w).
-    Positional {
-        position: Vec3,
-        attenuation: Attenuation,
-        cone: Option<Cone>,
-    },
-}
-
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum Attenuation {
-    /// k1 = k2 = 0: att = 1 / k0 everywhere.
-    Constant(f32),
-    Distance {
-        k0: f32,
-        k1: f32,
-        k2: f32,
-    },
-}
-
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Cone {
-    /// The unit spot direction ŝ.
-    pub direction: Vec3,
-    pub cos_cutoff: f32,
-    /// The spot exponent.
-    pub exponent: Exponent,
-    /// The same, for computing the constant spot factor of a directional light.
-    pub exponent_value: f32,
-}
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<Shader>();
+};
 
 impl Shader {
-    /// Validates `state` ([`LightingState::validate`]) and prepares it.
+    /// Validates `state` ([`LightingState::validate`]) and prepares it, for the backend
+    /// [`Backend::selected`] (`GL_LIGHTING_BACKEND`, else the fastest this CPU has).
     pub fn new(state: &LightingState) -> Result<Self, StateError> {
         state.validate()?;
-        let two_side = state.light_model.two_side;
-        let scene_ambient = state.light_model.ambient.xyz();
-        let face = |index: usize| {
-            let material = if index == 0 {
-                state.material
-            } else {
-                *state.back()
-            };
-            let tracks = state.color_material.and_then(|cm| {
-                let on = if index == 0 {
-                    cm.face.includes_front()
-                } else {
-                    cm.face.includes_back()
-                };
-                on.then_some(cm.mode)
-            });
-            let tracked = match tracks {
-                None | Some(ColorMaterialMode::Emission) => [false; 3],
-                Some(ColorMaterialMode::Ambient) => [true, false, false],
-                Some(ColorMaterialMode::Diffuse) => [false, true, false],
-                Some(ColorMaterialMode::Specular) => [false, false, true],
-                Some(ColorMaterialMode::AmbientAndDiffuse) => [true, true, false],
-            };
-            PreparedFace {
-                material,
-                tracks,
-                tracked,
-                base: material.emission.xyz()
-                    + saturate_product(material.ambient.xyz() * scene_ambient),
-                emission: material.emission.xyz(),
-                scene_ambient,
-                ambient_times_scene: saturate_product(material.ambient.xyz() * scene_ambient),
-                shininess: Exponent::new(material.shininess),
-            }
-        };
-        let front = face(0);
-        let faces = [front.clone(), if two_side { face(1) } else { front }];
-        let lights = state
-            .lights
-            .iter()
-            .map(|l| {
-                let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
-                let product = |m: &Material| {
-                    [
-                        saturate_product(m.ambient.xyz() * color[0]),
-                        saturate_product(m.diffuse.xyz() * color[1]),
-                        saturate_product(m.specular.xyz() * color[2]),
-                    ]
-                };
-                let cone = l.is_spot().then(|| Cone {
-                    direction: normalize_or_zero(l.spot_direction),
-                    cos_cutoff: cos_cutoff(l.spot_cutoff),
-                    exponent: Exponent::new(l.spot_exponent),
-                    exponent_value: l.spot_exponent,
-                });
-                let geometry = if l.is_directional() {
-                    let vp = normalize_or_zero(l.position.xyz());
-                    let h = vp + Vec3::Z;
-                    let (spot, spot_cone_margin) = match cone {
-                        None => (1.0, f32::INFINITY),
-                        Some(c) => {
-                            let t = (-vp).dot(c.direction);
-                            let margin = t - c.cos_cutoff;
-                            let spot = if margin >= 0.0 {
-                                flushed(t.max(0.0).powf(c.exponent_value))
-                            } else {
-                                0.0
-                            };
-                            (spot, margin)
-                        }
-                    };
-                    LightGeometry::Directional {
-                        vp,
-                        h_infinite: normalize_or_zero(h),
-                        half_length: h.length(),
-                        spot,
-                        spot_cone_margin,
-                    }
-                } else {
-                    let attenuation =
-                        if l.linear_attenuation == 0.0 && l.quadratic_attenuation == 0.0 {
-                            Attenuation::Constant(flushed(
-                                1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT),
-                            ))
-                        } else {
-                            Attenuation::Distance {
-                                k0: l.constant_attenuation,
-                                k1: l.linear_attenuation,
-                                k2: l.quadratic_attenuation,
-                            }
-                        };
-                    LightGeometry::Positional {
-                        position: l.position.xyz() / l.position.w,
-                        attenuation,
-                        cone,
-                    }
-                };
-                PreparedLight {
-                    geometry,
-                    color,
-                    products: [product(&faces[0].material), product(&faces[1].material)],
-                }
-            })
-            .collect();
         Ok(Self {
             state: state.clone(),
-            lights,
-            faces,
-            two_sided: two_side,
-            local_viewer: state.light_model.local_viewer,
-            separate_specular: state.light_model.separate_specular(),
-            clamp_vertex_color: state.clamp_vertex_color,
-            normalize: state.normalize,
+            prepared: Prepared::new(state),
+            backend: Backend::selected(),
         })
     }
 
+    /// The same shader on `backend`; an error when this CPU cannot run it.
+    pub fn with_backend(self, backend: Backend) -> Result<Self, BackendError> {
+        backend.check()?;
+        Ok(Self { backend, ..self })
+    }
+
+    /// The backend this shader runs on.
+    #[must_use]
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
     /// The state this shader was prepared from.
+    #[must_use]
     pub fn state(&self) -> &LightingState {
         &self.state
     }
 
     /// True when the state uses per-point colors (`GL_COLOR_MATERIAL` is enabled).
+    #[must_use]
     pub fn uses_point_colors(&self) -> bool {
-        self.state.color_material.is_some()
+        self.prepared.color_material
+    }
+
+    /// Runs a task on this shader's backend.
+    #[inline]
+    pub(crate) fn run<T: LaneTask>(&self, task: T) -> T::Output {
+        self.backend.run(task)
+    }
+
+    /// Lights 8 points at once.
+    #[must_use]
+    pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
+        struct One<'a>(&'a Prepared, &'a PointBatch);
+        impl LaneTask for One<'_> {
+            type Output = BatchColors;
+            #[inline(always)]
+            fn run<G: Lanes, U: Lanes>(self) -> BatchColors {
+                let mut colors = BatchColors::default();
+                // A unit of several batches shades copies of this one beside it.
+                let batches = [*self.1; MAX_GROUP_BATCHES];
+                self.0.shade_group::<U>(&batches[..U::BATCHES], |k, c| {
+                    if k == 0 {
+                        colors = c;
+                    }
+                });
+                colors
+            }
+        }
+        self.run(One(&self.prepared, batch))
+    }
+
+    /// The per-term breakdown of [`Shader::shade_batch`], lane by lane, computed by the same
+    /// kernel code on the same backend. Meant for tests and verification; it allocates.
+    #[must_use]
+    pub fn terms_batch(&self, batch: &PointBatch) -> [Terms; 8] {
+        struct TermsOf<'a>(&'a Prepared, &'a PointBatch);
+        impl LaneTask for TermsOf<'_> {
+            type Output = [Terms; 8];
+            #[inline(always)]
+            fn run<G: Lanes, U: Lanes>(self) -> [Terms; 8] {
+                self.0.terms::<U>(self.1)
+            }
+        }
+        self.run(TermsOf(&self.prepared, batch))
     }
 }
 
-/// A factor below [`FLUSH_LIMIT`] taken as 0, as the kernel takes the factors it computes
-/// per point.
-fn flushed(x: f32) -> f32 {
-    if x < FLUSH_LIMIT { 0.0 } else { x }
-}
-
-/// The instruction set the SIMD kernel was compiled for.
-///
-/// `wide` chooses its instructions at compile time: a default x86-64 build runs each
-/// `f32x8` as two SSE2 halves without FMA, while `RUSTFLAGS="-C target-cpu=native"` (or
-/// `-C target-cpu=x86-64-v3`) on an AVX2 machine gives 256-bit AVX2 with fused multiply-add.
+/// The instruction set of the backend new shaders use ([`Backend::selected`]): `avx512f`,
+/// `avx2+fma`, or for the portable backend what the build compiled `wide` to (`sse2` in a
+/// default x86-64 build).
+#[must_use]
 pub fn instruction_set() -> &'static str {
-    if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
-        "avx2+fma"
-    } else if cfg!(target_feature = "avx") {
-        "avx"
-    } else if cfg!(target_feature = "sse2") {
-        "sse2"
-    } else if cfg!(target_feature = "neon") {
-        "neon"
-    } else if cfg!(target_feature = "simd128") {
-        "wasm-simd128"
-    } else {
-        "scalar"
-    }
+    Backend::selected().instruction_set()
 }

@@ -579,7 +579,7 @@ impl Shader {
                 store_vec3(out, start, count, &eye.position);
             }
             if let Some(out) = vertex.eye_normal.as_deref_mut() {
-                let normal = if self.normalize {
+                let normal = if self.state().normalize {
                     crate::kernel::normalize_lanes(eye.normal)
                 } else {
                     eye.normal

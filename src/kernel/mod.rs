@@ -1,26 +1,27 @@
-//! The structure-of-arrays SIMD kernel: the whole lighting sum for 8 points at once, one
-//! point per `wide::f32x8` lane.
+//! The structure-of-arrays SIMD kernel: the whole lighting sum for a group of points at
+//! once, one point per lane, reading only the [`Prepared`] state.
 //!
-//! The kernel is written once, generic over a [`Sink`] that receives the base color and
-//! every light's terms as they are computed. [`Shader::shade_batch`] uses a sink that only
-//! accumulates (after monomorphization and inlining the unused terms are dead code, so the
-//! fast path pays nothing for them); [`Shader::terms_batch`] uses one that records every
-//! term per lane in the reference path's [`Terms`] layout, so the property tests compare
-//! the very code that renders. Branches depend only on state (light kind, viewer mode,
-//! color-material tracking), which is uniform across lanes; lane-varying decisions (the
-//! f_i gate, the spot cone, zero vectors) are masks.
+//! The kernel is written once, generic over its [`Lanes`] type (the backends, in
+//! `backend`, each supply one) and over a [`Sink`] that receives the base color and every
+//! light's terms as they are computed. The colors path uses a sink that only accumulates
+//! (after monomorphization and inlining the unused terms are dead code, so the fast path
+//! pays nothing for them); the terms path uses one that records every term per lane in
+//! the reference path's [`Terms`] layout, so the property tests compare the very code that
+//! renders. Branches depend only on state (light kind, viewer mode, color-material
+//! tracking), which is uniform across lanes; lane-varying decisions (the f_i gate, the spot
+//! cone, zero vectors, flushed factors) are masks.
 
 pub(crate) mod backend;
-
 pub(crate) mod lanes;
 pub(crate) mod math;
+pub(crate) mod prepared;
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
-use crate::shader::{Attenuation, LightGeometry, PreparedFace, PreparedLight, Shader};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
 use lanes::Lanes;
+use prepared::{Attenuation, LightGeometry, Prepared, PreparedFace, PreparedLight};
 use wide::f32x8;
 
 /// A 3-vector (or an RGB color) in lanes of `L`.
@@ -301,32 +302,36 @@ impl<L: Lanes> FaceOut<L> {
     }
 }
 
-/// The test path's sink: every term of every lane, in the reference's layout.
+/// The test path's sink: every term of every lane of the first batch, in the reference's
+/// layout.
 struct Record {
     faces: [Vec<[LightTerms; 8]>; 2],
     base: [(Vec3, f32); 2 * 8],
 }
 
-impl Sink<f32x8> for Record {
-    fn base(&mut self, face: usize, rgb: V3<f32x8>, alpha: f32x8) {
+/// Lane `i` of the first batch of `v`.
+fn lane<L: Lanes>(v: L, i: usize) -> f32 {
+    v.batch(0).as_array()[i]
+}
+
+impl<L: Lanes> Sink<L> for Record {
+    fn base(&mut self, face: usize, rgb: V3<L>, alpha: L) {
         for i in 0..8 {
-            let lane = |v: f32x8| v.as_array()[i];
             self.base[face * 8 + i] = (
-                Vec3::new(lane(rgb.x), lane(rgb.y), lane(rgb.z)),
-                lane(alpha),
+                Vec3::new(lane(rgb.x, i), lane(rgb.y, i), lane(rgb.z, i)),
+                lane(alpha, i),
             );
         }
     }
 
-    fn light(&mut self, face: usize, _index: usize, t: &LightLanes<f32x8>) {
-        let lane = |v: f32x8, i: usize| v.as_array()[i];
-        let rgb = |k: f32x8, c: &V3<f32x8>, i: usize| {
+    fn light(&mut self, face: usize, _index: usize, t: &LightLanes<L>) {
+        let rgb = |k: L, c: &V3<L>, i: usize| {
             lane(k, i) * Vec3::new(lane(c.x, i), lane(c.y, i), lane(c.z, i))
         };
         self.faces[face].push(core::array::from_fn(|i| LightTerms {
             attenuation: lane(t.attenuation, i),
             spot: lane(t.spot, i),
-            specular_gate: lane(t.gate & f32x8::ONE, i),
+            specular_gate: lane(t.gate & L::splat(1.0), i),
             n_dot_vp: lane(t.n_dot_vp, i),
             n_dot_h: lane(t.n_dot_h, i),
             ambient: rgb(t.ambient_coefficient, &t.ambient_product, i),
@@ -530,7 +535,7 @@ fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
     }
 }
 
-impl Shader {
+impl Prepared {
     /// The kernel: lights one group of points, handing every term to `sink`. `FACES` (1, or
     /// 2 with two-sided lighting) is a constant so the face loops unroll and the sink's
     /// per-face accumulators stay in registers; `COLOR_MATERIAL` compiles the per-point
@@ -621,18 +626,10 @@ impl Shader {
         ]
     }
 
-    /// Lights 8 points at once.
-    #[inline]
-    pub fn shade_batch(&self, batch: &PointBatch) -> BatchColors {
-        let mut colors = BatchColors::default();
-        self.shade_group::<f32x8>(core::slice::from_ref(batch), |_, c| colors = c);
-        colors
-    }
-
     /// Lights `L::BATCHES` batches in one pass of the kernel, interleaving their dependency
     /// chains (see `kernel::lanes`), and hands batch k's colors to `emit(k, colors)`; each is
-    /// bit-for-bit what [`Shader::shade_batch`] gives. Inlined into each driver, so the
-    /// colors an output does not read are never stored.
+    /// bit-for-bit what the backend's smallest unit gives the batch alone. Inlined into
+    /// each driver, so the colors an output does not read are never stored.
     #[inline(always)]
     pub(crate) fn shade_group<L: Lanes>(
         &self,
@@ -640,7 +637,7 @@ impl Shader {
         mut emit: impl FnMut(usize, BatchColors),
     ) {
         let p = Points::<L>::from_batches(batches);
-        let [front, back] = match (self.two_sided, self.state.color_material.is_some()) {
+        let [front, back] = match (self.two_sided, self.color_material) {
             (true, true) => self.accumulate::<_, 2, true>(&p),
             (true, false) => self.accumulate::<_, 2, false>(&p),
             (false, true) => self.accumulate::<_, 1, true>(&p),
@@ -662,14 +659,16 @@ impl Shader {
         }
     }
 
-    /// The per-term breakdown of [`Shader::shade_batch`], lane by lane, computed by the same
-    /// kernel code. Meant for tests and verification; it allocates.
-    pub fn terms_batch(&self, batch: &PointBatch) -> [Terms; 8] {
+    /// The per-term breakdown of one batch, lane by lane, computed by the same kernel code
+    /// as its colors (run on `L`, the batch in every batch of it). It allocates.
+    #[inline(always)]
+    pub(crate) fn terms<L: Lanes>(&self, batch: &PointBatch) -> [Terms; 8] {
         let mut rec = Record {
             faces: [Vec::new(), Vec::new()],
             base: [(Vec3::ZERO, 0.0); 16],
         };
-        let p = Points::<f32x8>::from_batches(core::slice::from_ref(batch));
+        let batches = [*batch; backend::MAX_GROUP_BATCHES];
+        let p = Points::<L>::from_batches(&batches[..L::BATCHES]);
         match self.two_sided {
             true => self.run::<_, _, 2, true>(&p, &mut rec),
             false => self.run::<_, _, 1, true>(&p, &mut rec),

@@ -1,0 +1,225 @@
+//! Prepared state: everything that depends only on the lighting state, computed once when
+//! a [`Shader`](crate::Shader) is made, as Mesa's TnL does on a state change. The kernel
+//! reads nothing else.
+//!
+//! Per light and face: the material × light color products (saturated at ±`FACTOR_LIMIT`,
+//! as the reference's are). Per face: emission + material ambient × scene ambient, and the
+//! shininess. Per light: its position divided by w, its kind (directional or positional),
+//! its attenuation (a constant when the linear and quadratic factors are zero), its
+//! normalized spot direction and cos(cutoff), and for a directional light the constant VP,
+//! spot factor and, with an infinite viewer, the constant halfway vector. Constant factors
+//! below `FLUSH_LIMIT` are flushed here as the kernel flushes the per-point ones.
+
+use super::math::Exponent;
+use crate::reference::{
+    FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product,
+};
+use crate::state::{ColorMaterialMode, LightingState, Material};
+use glam::{Vec3, Vec4Swizzles};
+
+/// A lighting state prepared for the kernel (the state must be valid).
+#[derive(Clone, Debug)]
+pub(crate) struct Prepared {
+    pub lights: Vec<PreparedLight>,
+    /// The front face, then the back face (a copy of the front without two-sided lighting).
+    pub faces: [PreparedFace; 2],
+    pub two_sided: bool,
+    /// `GL_COLOR_MATERIAL` is enabled: the kernel reads the point colors.
+    pub color_material: bool,
+    pub local_viewer: bool,
+    pub separate_specular: bool,
+    pub clamp_vertex_color: bool,
+    pub normalize: bool,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct PreparedFace {
+    pub material: Material,
+    /// The property that follows the point color under color material, if any.
+    pub tracks: Option<ColorMaterialMode>,
+    /// Whether the ambient, diffuse and specular products follow the point color.
+    pub tracked: [bool; 3],
+    /// emission + ambient × scene ambient.
+    pub base: Vec3,
+    pub emission: Vec3,
+    pub scene_ambient: Vec3,
+    pub ambient_times_scene: Vec3,
+    pub shininess: Exponent,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct PreparedLight {
+    pub geometry: LightGeometry,
+    /// The light's ambient, diffuse and specular RGB.
+    pub color: [Vec3; 3],
+    /// Per face: material × light ambient, diffuse and specular.
+    pub products: [[Vec3; 3]; 2],
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum LightGeometry {
+    /// w = 0: VP is the same for every point, and so is the spot factor.
+    Directional {
+        vp: Vec3,
+        /// normalize(VP + (0, 0, 1)), used with an infinite viewer.
+        h_infinite: Vec3,
+        /// |VP + (0, 0, 1)|.
+        half_length: f32,
+        spot: f32,
+        spot_cone_margin: f32,
+    },
+    /// w != 0: the light sits at `position` (already divided by w).
+    Positional {
+        position: Vec3,
+        attenuation: Attenuation,
+        cone: Option<Cone>,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Attenuation {
+    /// k1 = k2 = 0: att = 1 / k0 everywhere.
+    Constant(f32),
+    Distance {
+        k0: f32,
+        k1: f32,
+        k2: f32,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Cone {
+    /// The unit spot direction ŝ.
+    pub direction: Vec3,
+    pub cos_cutoff: f32,
+    /// The spot exponent.
+    pub exponent: Exponent,
+    /// The same, for computing the constant spot factor of a directional light.
+    pub exponent_value: f32,
+}
+
+impl Prepared {
+    /// Prepares `state`, which [`LightingState::validate`] accepted.
+    pub(crate) fn new(state: &LightingState) -> Self {
+        let two_side = state.light_model.two_side;
+        let scene_ambient = state.light_model.ambient.xyz();
+        let face = |index: usize| {
+            let material = if index == 0 {
+                state.material
+            } else {
+                *state.back()
+            };
+            let tracks = state.color_material.and_then(|cm| {
+                let on = if index == 0 {
+                    cm.face.includes_front()
+                } else {
+                    cm.face.includes_back()
+                };
+                on.then_some(cm.mode)
+            });
+            let tracked = match tracks {
+                None | Some(ColorMaterialMode::Emission) => [false; 3],
+                Some(ColorMaterialMode::Ambient) => [true, false, false],
+                Some(ColorMaterialMode::Diffuse) => [false, true, false],
+                Some(ColorMaterialMode::Specular) => [false, false, true],
+                Some(ColorMaterialMode::AmbientAndDiffuse) => [true, true, false],
+            };
+            PreparedFace {
+                material,
+                tracks,
+                tracked,
+                base: material.emission.xyz()
+                    + saturate_product(material.ambient.xyz() * scene_ambient),
+                emission: material.emission.xyz(),
+                scene_ambient,
+                ambient_times_scene: saturate_product(material.ambient.xyz() * scene_ambient),
+                shininess: Exponent::new(material.shininess),
+            }
+        };
+        let front = face(0);
+        let faces = [front.clone(), if two_side { face(1) } else { front }];
+        let lights = state
+            .lights
+            .iter()
+            .map(|l| {
+                let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
+                let product = |m: &Material| {
+                    [
+                        saturate_product(m.ambient.xyz() * color[0]),
+                        saturate_product(m.diffuse.xyz() * color[1]),
+                        saturate_product(m.specular.xyz() * color[2]),
+                    ]
+                };
+                let cone = l.is_spot().then(|| Cone {
+                    direction: normalize_or_zero(l.spot_direction),
+                    cos_cutoff: cos_cutoff(l.spot_cutoff),
+                    exponent: Exponent::new(l.spot_exponent),
+                    exponent_value: l.spot_exponent,
+                });
+                let geometry = if l.is_directional() {
+                    let vp = normalize_or_zero(l.position.xyz());
+                    let h = vp + Vec3::Z;
+                    let (spot, spot_cone_margin) = match cone {
+                        None => (1.0, f32::INFINITY),
+                        Some(c) => {
+                            let t = (-vp).dot(c.direction);
+                            let margin = t - c.cos_cutoff;
+                            let spot = if margin >= 0.0 {
+                                flushed(t.max(0.0).powf(c.exponent_value))
+                            } else {
+                                0.0
+                            };
+                            (spot, margin)
+                        }
+                    };
+                    LightGeometry::Directional {
+                        vp,
+                        h_infinite: normalize_or_zero(h),
+                        half_length: h.length(),
+                        spot,
+                        spot_cone_margin,
+                    }
+                } else {
+                    let attenuation =
+                        if l.linear_attenuation == 0.0 && l.quadratic_attenuation == 0.0 {
+                            Attenuation::Constant(flushed(
+                                1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT),
+                            ))
+                        } else {
+                            Attenuation::Distance {
+                                k0: l.constant_attenuation,
+                                k1: l.linear_attenuation,
+                                k2: l.quadratic_attenuation,
+                            }
+                        };
+                    LightGeometry::Positional {
+                        position: l.position.xyz() / l.position.w,
+                        attenuation,
+                        cone,
+                    }
+                };
+                PreparedLight {
+                    geometry,
+                    color,
+                    products: [product(&faces[0].material), product(&faces[1].material)],
+                }
+            })
+            .collect();
+        Self {
+            color_material: state.color_material.is_some(),
+            lights,
+            faces,
+            two_sided: two_side,
+            local_viewer: state.light_model.local_viewer,
+            separate_specular: state.light_model.separate_specular(),
+            clamp_vertex_color: state.clamp_vertex_color,
+            normalize: state.normalize,
+        }
+    }
+}
+
+/// A factor below [`FLUSH_LIMIT`] taken as 0, as the kernel takes the factors it computes
+/// per point.
+fn flushed(x: f32) -> f32 {
+    if x < FLUSH_LIMIT { 0.0 } else { x }
+}
