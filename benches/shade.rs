@@ -23,7 +23,7 @@ use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput};
 use criterion::{criterion_group, criterion_main};
 use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
-use gl_lighting::{Shader, SoaColorsMut, Vertex, instruction_set, reference};
+use gl_lighting::{Backend, Shader, SoaColorsMut, Vertex, instruction_set, reference};
 use glam::{Vec3, Vec4};
 use std::hint::black_box;
 use std::time::Duration;
@@ -96,7 +96,11 @@ fn reference_pass(state: &gl_lighting::LightingState, vertices: &[Vertex], out: 
 }
 
 fn shade(c: &mut Criterion) {
-    eprintln!("gl-lighting kernel instruction set: {}", instruction_set());
+    eprintln!(
+        "gl-lighting backend: {} ({})",
+        Backend::selected().name(),
+        instruction_set()
+    );
     let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
     let shaders: Vec<Shader> = file
         .scenarios
@@ -241,5 +245,31 @@ fn prepare(c: &mut Criterion) {
     black_box(&out);
 }
 
-criterion_group!(benches, shade, data, prepare, memory);
+/// `backend/{name}/{scenario}/4096`: the `aos` path on every backend this CPU runs, side by
+/// side in one run.
+fn backends(c: &mut Criterion) {
+    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let n = 4096;
+    let vertices = file.generator.vertices(n);
+    let mut out = vec![Vec4::ZERO; n];
+    for backend in Backend::ALL.into_iter().filter(|b| b.is_supported()) {
+        let mut group = c.benchmark_group(format!("backend/{}", backend.name()));
+        group.throughput(Throughput::Elements(n as u64));
+        configure(&mut group, n);
+        for scenario in &file.scenarios {
+            let shader = scenario
+                .shader()
+                .expect("the bench states are valid")
+                .with_backend(backend)
+                .expect("the backend is supported");
+            group.bench_function(format!("{}/{n}", scenario.name), |b| {
+                b.iter(|| shader.shade(black_box(&vertices[..]), &mut out[..]))
+            });
+        }
+        group.finish();
+    }
+    black_box(&out);
+}
+
+criterion_group!(benches, shade, data, prepare, backends, memory);
 criterion_main!(benches);

@@ -72,11 +72,16 @@ fn log2<L: Lanes>(x: L) -> L {
     let z = f * f;
     // P(f) by Estrin's scheme: half the dependency chain of Horner's, and the kernel is
     // latency-bound on exactly this chain.
-    let c = |i: usize| L::splat(LOG_P[i]);
+    // A macro, not a closure: see `kernel::finite_input`.
+    macro_rules! c {
+        ($i:expr) => {
+            L::splat(LOG_P[$i])
+        };
+    }
     let z2 = z * z;
-    let low = c(5).mul_add(f, c(6)).mul_add(z, c(7).mul_add(f, c(8)));
-    let high = c(1).mul_add(f, c(2)).mul_add(z, c(3).mul_add(f, c(4)));
-    let p = c(0).mul_add(z2 * z2, high.mul_add(z2, low));
+    let low = c!(5).mul_add(f, c!(6)).mul_add(z, c!(7).mul_add(f, c!(8)));
+    let high = c!(1).mul_add(f, c!(2)).mul_add(z, c!(3).mul_add(f, c!(4)));
+    let p = c!(0).mul_add(z2 * z2, high.mul_add(z2, low));
     let y = (f * z).mul_add(p, L::splat(-0.5) * z);
     // ln(m) = f + y; log2 = ln(m)·log2(e) + e, adding the small parts first.
     let log2e = L::splat(core::f32::consts::LOG2_E);
@@ -92,12 +97,16 @@ fn exp2<L: Lanes>(x: L) -> L {
     let shifted = x + magic;
     let f = x - (shifted - magic);
     // 1 + f P(f) by Estrin's scheme; c(i) is the coefficient of f^(6-i).
-    let c = |i: usize| L::splat(EXP2_P[i]);
+    macro_rules! c {
+        ($i:expr) => {
+            L::splat(EXP2_P[$i])
+        };
+    }
     let f2 = f * f;
-    let low = c(3)
-        .mul_add(f, c(4))
-        .mul_add(f2, c(5).mul_add(f, L::splat(1.0)));
-    let high = c(0).mul_add(f2, c(1).mul_add(f, c(2)));
+    let low = c!(3)
+        .mul_add(f, c!(4))
+        .mul_add(f2, c!(5).mul_add(f, L::splat(1.0)));
+    let high = c!(0).mul_add(f2, c!(1).mul_add(f, c!(2)));
     high.mul_add(f2 * f2, low) * L::two_to_the(shifted)
 }
 

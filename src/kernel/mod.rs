@@ -233,12 +233,17 @@ fn clamp_or_saturate<L: Lanes>(c: (V3<L>, L), clamp: bool) -> (V3<L>, L) {
 fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool) -> L {
     let zero = L::splat(0.0);
     let (v, n) = (p.position, p.normal);
-    let add = |acc: L, x: L| x.mul_add(zero, acc);
-    let mut sum = [v.y, v.z, n.x, n.y, n.z].into_iter().fold(v.x * zero, add);
+    // Loops, not closures: the kernel's code must inline into the backends'
+    // `#[target_feature]` entry points, and a closure is a function of its own that LLVM
+    // may leave out of line, compiled without the backend's instructions.
+    let mut sum = v.x * zero;
+    for x in [v.y, v.z, n.x, n.y, n.z] {
+        sum = x.mul_add(zero, sum);
+    }
     if color_matters {
-        sum = [p.rgb.x, p.rgb.y, p.rgb.z, p.alpha]
-            .into_iter()
-            .fold(sum, add);
+        for x in [p.rgb.x, p.rgb.y, p.rgb.z, p.alpha] {
+            sum = x.mul_add(zero, sum);
+        }
     }
     sum.simd_eq(zero)
 }
@@ -265,22 +270,36 @@ impl<L: Lanes> Accumulate<L> {
             primary
         };
         // After the clamps, so that NaN does not depend on how min/max treat it.
-        let nan = L::splat(f32::NAN);
-        let poison = |(rgb, a): (V3<L>, L)| {
-            (
-                V3 {
-                    x: finite.select(rgb.x, nan),
-                    y: finite.select(rgb.y, nan),
-                    z: finite.select(rgb.z, nan),
-                },
-                finite.select(a, nan),
-            )
-        };
         FaceOut {
-            primary: poison(primary),
-            secondary: poison(secondary),
-            color: poison(color),
+            primary: poison(finite, primary),
+            secondary: poison(finite, secondary),
+            color: poison(finite, color),
         }
+    }
+}
+
+/// `c` where `finite` is set, NaN in every channel elsewhere.
+#[inline(always)]
+fn poison<L: Lanes>(finite: L, (rgb, a): (V3<L>, L)) -> (V3<L>, L) {
+    let nan = L::splat(f32::NAN);
+    (
+        V3 {
+            x: finite.select(rgb.x, nan),
+            y: finite.select(rgb.y, nan),
+            z: finite.select(rgb.z, nan),
+        },
+        finite.select(a, nan),
+    )
+}
+
+/// Batch `k` of a color in lanes.
+#[inline(always)]
+fn color_batch<L: Lanes>((rgb, a): (V3<L>, L), k: usize) -> ColorX8 {
+    ColorX8 {
+        r: rgb.x.batch(k),
+        g: rgb.y.batch(k),
+        b: rgb.z.batch(k),
+        a: a.batch(k),
     }
 }
 
@@ -288,16 +307,10 @@ impl<L: Lanes> FaceOut<L> {
     /// Batch `k`'s colors.
     #[inline(always)]
     fn batch(&self, k: usize) -> FaceColorsX8 {
-        let color = |(rgb, a): (V3<L>, L)| ColorX8 {
-            r: rgb.x.batch(k),
-            g: rgb.y.batch(k),
-            b: rgb.z.batch(k),
-            a: a.batch(k),
-        };
         FaceColorsX8 {
-            primary: color(self.primary),
-            secondary: color(self.secondary),
-            color: color(self.color),
+            primary: color_batch(self.primary, k),
+            secondary: color_batch(self.secondary, k),
+            color: color_batch(self.color, k),
         }
     }
 }
@@ -495,44 +508,58 @@ fn products<L: Lanes, const COLOR_MATERIAL: bool>(
     light: &PreparedLight,
     rgb: V3<L>,
 ) -> [V3<L>; 3] {
-    let constant = &light.products[f];
-    // Written out rather than with array::from_fn, which does not always optimise away.
-    let product = |k: usize| {
-        if COLOR_MATERIAL && face.tracked[k] {
-            let c = light.color[k];
-            saturate_product(V3 {
-                x: rgb.x * L::splat(c.x),
-                y: rgb.y * L::splat(c.y),
-                z: rgb.z * L::splat(c.z),
-            })
-        } else {
-            V3::splat(constant[k])
-        }
-    };
-    [product(0), product(1), product(2)]
+    // Written out rather than with array::from_fn or a closure (see `finite_input`).
+    [
+        product::<L, COLOR_MATERIAL>(face, f, light, rgb, 0),
+        product::<L, COLOR_MATERIAL>(face, f, light, rgb, 1),
+        product::<L, COLOR_MATERIAL>(face, f, light, rgb, 2),
+    ]
+}
+
+/// Product `k` (ambient, diffuse, specular) of [`products`].
+#[inline(always)]
+fn product<L: Lanes, const COLOR_MATERIAL: bool>(
+    face: &PreparedFace,
+    f: usize,
+    light: &PreparedLight,
+    rgb: V3<L>,
+    k: usize,
+) -> V3<L> {
+    if COLOR_MATERIAL && face.tracked[k] {
+        let c = light.color[k];
+        saturate_product(V3 {
+            x: rgb.x * L::splat(c.x),
+            y: rgb.y * L::splat(c.y),
+            z: rgb.z * L::splat(c.z),
+        })
+    } else {
+        V3::splat(light.products[f][k])
+    }
 }
 
 /// The face's emission + scene ambient and alpha, with color material applied.
 #[inline(always)]
 fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
     let material_alpha = L::splat(face.material.diffuse.w);
-    // emission + rgb * scene ambient, with the reference's rounding (product, then sum).
-    let emission_plus = |rgb: V3<L>| {
-        V3::splat(face.emission).add(saturate_product(V3 {
-            x: rgb.x * L::splat(face.scene_ambient.x),
-            y: rgb.y * L::splat(face.scene_ambient.y),
-            z: rgb.z * L::splat(face.scene_ambient.z),
-        }))
-    };
     match face.tracks {
         None | Some(ColorMaterialMode::Specular) => (V3::splat(face.base), material_alpha),
         Some(ColorMaterialMode::Emission) => {
             (rgb.add(V3::splat(face.ambient_times_scene)), material_alpha)
         }
-        Some(ColorMaterialMode::Ambient) => (emission_plus(rgb), material_alpha),
+        Some(ColorMaterialMode::Ambient) => (emission_plus(face, rgb), material_alpha),
         Some(ColorMaterialMode::Diffuse) => (V3::splat(face.base), alpha),
-        Some(ColorMaterialMode::AmbientAndDiffuse) => (emission_plus(rgb), alpha),
+        Some(ColorMaterialMode::AmbientAndDiffuse) => (emission_plus(face, rgb), alpha),
     }
+}
+
+/// emission + rgb · scene ambient, with the reference's rounding (product, then sum).
+#[inline(always)]
+fn emission_plus<L: Lanes>(face: &PreparedFace, rgb: V3<L>) -> V3<L> {
+    V3::splat(face.emission).add(saturate_product(V3 {
+        x: rgb.x * L::splat(face.scene_ambient.x),
+        y: rgb.y * L::splat(face.scene_ambient.y),
+        z: rgb.z * L::splat(face.scene_ambient.z),
+    }))
 }
 
 impl Prepared {
@@ -556,9 +583,11 @@ impl Prepared {
             let (rgb, alpha) = base(&self.faces[f], p.rgb, p.alpha);
             sink.base(f, rgb, alpha);
         }
-        let toward_eye = self
-            .local_viewer
-            .then(|| normalize_or_zero(V3::splat(Vec3::ZERO).sub(v)).0);
+        let toward_eye = if self.local_viewer {
+            Some(normalize_or_zero(V3::splat(Vec3::ZERO).sub(v)).0)
+        } else {
+            None
+        };
         for (index, light) in self.lights.iter().enumerate() {
             let g = geometry(light, v, toward_eye);
             let n_dot_vp_front = n.dot(g.vp);
