@@ -43,6 +43,10 @@ use crate::shader::Shader;
 /// (microseconds), and short enough that a 4096-point array already keeps two cores busy.
 pub const DEFAULT_MAX_POINTS_PER_TASK: usize = 2048;
 
+/// The least estimated work, in nanoseconds, that [`Shader::shade_par`] hands to a task:
+/// 20 µs, several times what waking a rayon worker and joining it costs.
+pub const MIN_TASK_NANOS: f32 = 20_000.0;
+
 /// A driver output that can be cut into two disjoint outputs, so that threads can fill
 /// its parts at once.
 pub trait SplitOutput: Send + Sized {
@@ -146,7 +150,20 @@ impl Shader {
         P: PointSource + Sync + ?Sized,
         O: SplitOutput,
     {
-        self.shade_par_with(points, out, DEFAULT_MAX_POINTS_PER_TASK)
+        let n = points.len()?;
+        self.shade_par_with(points, out, self.task_points(n))
+    }
+
+    /// The task size [`Shader::shade_par`] uses for `n` points: tasks of at least
+    /// [`MIN_TASK_NANOS`] of estimated work (so an input cheaper than that runs on the
+    /// calling thread, where handing work to a sleeping thread would cost more than it
+    /// saves), and no larger than [`DEFAULT_MAX_POINTS_PER_TASK`] where there are enough
+    /// points for that.
+    #[must_use]
+    pub fn task_points(&self, n: usize) -> usize {
+        let per_point = self.prepared.estimated_ns_per_point();
+        let smallest = (MIN_TASK_NANOS / per_point).ceil() as usize;
+        smallest.max(DEFAULT_MAX_POINTS_PER_TASK.min(n / 8))
     }
 
     /// [`Shader::shade_par`] with a chosen task size: ranges longer than

@@ -99,6 +99,24 @@ pub(crate) struct Cone {
 }
 
 impl Prepared {
+    /// A rough cost of one point, in nanoseconds on one core of a current x86 CPU with the
+    /// AVX-512 backend, from the light kinds (fitted to the benchmark scenarios: 3.5 ns for
+    /// one directional light, 5.5 for eight, 14 for eight spotlights). It sizes parallel
+    /// tasks, nothing else.
+    pub(crate) fn estimated_ns_per_point(&self) -> f32 {
+        let lights: f32 = self
+            .lights
+            .iter()
+            .map(|l| match &l.geometry {
+                LightGeometry::Directional { .. } => 0.4,
+                LightGeometry::Positional { cone: None, .. } => 1.0,
+                LightGeometry::Positional { cone: Some(_), .. } => 1.4,
+            })
+            .sum();
+        let faces = if self.two_sided { 1.25 } else { 1.0 };
+        2.8 + lights * faces
+    }
+
     /// Prepares `state`, which [`LightingState::validate`] accepted.
     pub(crate) fn new(state: &LightingState) -> Self {
         let two_side = state.light_model.two_side;
