@@ -1,7 +1,8 @@
 //! Lighting state and its validation: the values set by `glLight`, `glMaterial`,
 //! `glLightModel`, `glColorMaterial` and `glEnable(GL_NORMALIZE / GL_CLAMP_VERTEX_COLOR)`.
 //!
-//! Every type starts at OpenGL's defaults (rule R5 of the semantics digest), and
+//! Every type starts at OpenGL's defaults (light 0 white diffuse and specular, the others
+//! black; the material's ambient 0.2, diffuse 0.8; scene ambient 0.2), and
 //! [`LightingState::validate`] rejects exactly what OpenGL rejects with `GL_INVALID_VALUE`
 //! plus the values OpenGL leaves undefined (NaN, infinities, a positional light whose
 //! attenuation is identically zero, a spotlight with no direction). Errors name the field

@@ -1,7 +1,8 @@
 //! The vertex front end: object-space points through the modelview and normal matrices,
 //! `GL_RESCALE_NORMAL`, clip coordinates, and lights placed as `glLight` places them.
 //!
-//! OpenGL lights in eye coordinates (rule R7 of the semantics digest). This module takes
+//! OpenGL lights in eye coordinates: positions, normals and light positions are all
+//! transformed by the modelview before the lighting equation sees them. This module takes
 //! object-space input there, 8 points at a time, fused with lighting: [`ObjectSpace`] is a
 //! [`PointSource`] that loads a batch from any object-space layout ([`SoaPoints`],
 //! [`AosPoints`], `[Vertex]`), transforms it in SIMD lanes and hands it straight to the
@@ -35,8 +36,7 @@
 //!
 //! # Decisions
 //!
-//! - **Eye w is ignored**, as in every implementation the digest lists (Mesa never divides
-//!   the eye vertex by w): lighting uses `(MV v).xyz`. Clip coordinates come from P·MV and
+//! - **Eye w is ignored**, as in Mesa (which never divides the eye vertex by w): lighting uses `(MV v).xyz`. Clip coordinates come from P·MV and
 //!   are correct for any modelview, projective ones included.
 //! - **`GL_RESCALE_NORMAL`** multiplies the transformed normal by
 //!   k = 1 / sqrt(m31² + m32² + m33²) from the third row of M^-1 (exact for a uniform scale

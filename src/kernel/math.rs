@@ -1,13 +1,14 @@
 //! Lane-wise math for the kernel: refined reciprocal and reciprocal square root, and a
 //! power function specialised to the lighting equation's domain.
 //!
-//! `wide`'s `recip` and `recip_sqrt` are the hardware estimates (`rcpps` / `rsqrtps`,
-//! relative error up to 1.5·2⁻¹²); one Newton-Raphson step each brings them to about
-//! 2⁻²² (the measured worst cases are in the tests below and in the README). `powf_simd` is
-//! general-purpose and slow, so [`pow`] is a dedicated `exp2(s·log2 x)` for x >= 0 and a
-//! uniform exponent s > 0, built on Cephes' `logf` and `exp2f` polynomials, and whole
-//! exponents use repeated squaring. Everything is generic over [`Lanes`] and uses only
-//! operations every `wide` backend has (SSE2 included).
+//! The backends' reciprocal and reciprocal square root are hardware estimates (12-bit
+//! `rcpps` / `rsqrtps`, or AVX-512's 14-bit `vrcp14ps` / `vrsqrt14ps`); one Newton-Raphson
+//! step brings the reciprocal to about 2⁻²², two bring the reciprocal square root to about
+//! one ulp (the measured worst cases are in the tests below and in the README). [`pow`] is
+//! a dedicated `exp2(s·log2 x)` for x >= 0 and a uniform exponent s > 0, built on Cephes'
+//! `logf` and `exp2f` polynomials, and whole exponents use repeated squaring. Every power
+//! flushes results below `FLUSH_LIMIT` to 0 at the base, so no subnormal number ever
+//! enters the arithmetic. Everything is generic over [`Lanes`].
 
 use super::lanes::Lanes;
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
