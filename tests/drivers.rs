@@ -216,132 +216,138 @@ fn every_layout_and_output_matches_the_reference_at_every_length() {
     // RGBA8 values one step from rgba8(reference), at a rounding boundary.
     let mut rounding = 0;
     for state in states(&mut runner) {
-        let shader = Shader::new(&state).expect("valid");
-        for n in 0..=MAX_LENGTH {
-            let input = Input::new(generate(
-                &mut runner,
-                strategies::points(&state, &Config::default(), n),
-            ));
-            let white = input.aos(false);
-            let colored = input.aos(true);
+        for shader in common::shaders(&state) {
+            for n in 0..=MAX_LENGTH {
+                let input = Input::new(generate(
+                    &mut runner,
+                    strategies::points(&state, &Config::default(), n),
+                ));
+                let white = input.aos(false);
+                let colored = input.aos(true);
 
-            // AoS without colors, AoS with colors, interleaved vertices: [Vec4] output.
-            let mut aos = vec![Vec4::NAN; n];
-            shader.shade(&white, aos.as_mut_slice()).unwrap();
-            assert_matches_reference(&state, &white, &[(ColorOutput::Color, &aos)], "AoS");
-            let mut aos_colored = vec![Vec4::NAN; n];
-            shader.shade(&colored, aos_colored.as_mut_slice()).unwrap();
-            assert_matches_reference(
-                &state,
-                &colored,
-                &[(ColorOutput::Color, &aos_colored)],
-                "AoS with colors",
-            );
-            let mut interleaved = vec![Vec4::NAN; n];
-            shader
-                .shade_vertices(&input.vertices, &mut interleaved)
-                .unwrap();
-            assert_matches_reference(
-                &state,
-                &white,
-                &[(ColorOutput::Color, &interleaved)],
-                "[Vertex]",
-            );
-            // The same points in the same lanes give the same bits whatever the layout.
-            assert_eq!(
-                bits(&interleaved),
-                bits(&aos),
-                "[Vertex] vs AoS, {n} points"
-            );
+                // AoS without colors, AoS with colors, interleaved vertices: [Vec4] output.
+                let mut aos = vec![Vec4::NAN; n];
+                shader.shade(&white, aos.as_mut_slice()).unwrap();
+                assert_matches_reference(&state, &white, &[(ColorOutput::Color, &aos)], "AoS");
+                let mut aos_colored = vec![Vec4::NAN; n];
+                shader.shade(&colored, aos_colored.as_mut_slice()).unwrap();
+                assert_matches_reference(
+                    &state,
+                    &colored,
+                    &[(ColorOutput::Color, &aos_colored)],
+                    "AoS with colors",
+                );
+                let mut interleaved = vec![Vec4::NAN; n];
+                shader
+                    .shade_vertices(&input.vertices, &mut interleaved)
+                    .unwrap();
+                assert_matches_reference(
+                    &state,
+                    &white,
+                    &[(ColorOutput::Color, &interleaved)],
+                    "[Vertex]",
+                );
+                // The same points in the same lanes give the same bits whatever the layout.
+                assert_eq!(
+                    bits(&interleaved),
+                    bits(&aos),
+                    "[Vertex] vs AoS, {n} points"
+                );
 
-            // SoA input (with colors) into SoA output.
-            let mut soa = SoaColors::new(n, f32::NAN);
-            shader.shade(&input.soa(), &mut soa.target()).unwrap();
-            let soa = soa.to_vec4();
-            assert_matches_reference(&state, &colored, &[(ColorOutput::Color, &soa)], "SoA");
-            assert_eq!(bits(&soa), bits(&aos_colored), "SoA vs AoS, {n} points");
+                // SoA input (with colors) into SoA output.
+                let mut soa = SoaColors::new(n, f32::NAN);
+                shader.shade(&input.soa(), &mut soa.target()).unwrap();
+                let soa = soa.to_vec4();
+                assert_matches_reference(&state, &colored, &[(ColorOutput::Color, &soa)], "SoA");
+                assert_eq!(bits(&soa), bits(&aos_colored), "SoA vs AoS, {n} points");
 
-            // RGBA8.
-            let mut bytes = vec![[7u8; 4]; n];
-            shader.shade(&colored, bytes.as_mut_slice()).unwrap();
-            rounding +=
-                assert_rgba8_matches(&state, &colored, ColorOutput::Color, &aos_colored, &bytes);
+                // RGBA8.
+                let mut bytes = vec![[7u8; 4]; n];
+                shader.shade(&colored, bytes.as_mut_slice()).unwrap();
+                rounding += assert_rgba8_matches(
+                    &state,
+                    &colored,
+                    ColorOutput::Color,
+                    &aos_colored,
+                    &bytes,
+                );
 
-            // Outputs: all six streams, in every kind of target, plus a second RGBA8 copy
-            // of the color sum.
-            let mut color = vec![Vec4::NAN; n];
-            let mut primary = SoaColors::new(n, f32::NAN);
-            let mut secondary = vec![Vec4::NAN; n];
-            let mut back_color = vec![Vec4::NAN; n];
-            let mut back_primary = SoaColors::new(n, f32::NAN);
-            let mut back_secondary = vec![Vec4::NAN; n];
-            let mut back_bytes = vec![[7u8; 4]; n];
-            let mut color_bytes = vec![[7u8; 4]; n];
-            {
-                let mut p = primary.target();
-                let mut bp = back_primary.target();
-                let mut outputs = Outputs::new()
-                    .with(ColorOutput::Color, color.as_mut_slice())
-                    .with(ColorOutput::Primary, &mut p)
-                    .with(ColorOutput::Secondary, secondary.as_mut_slice())
-                    .with(ColorOutput::BackColor, back_color.as_mut_slice())
-                    .with(ColorOutput::BackPrimary, &mut bp)
-                    .with(ColorOutput::BackSecondary, back_secondary.as_mut_slice())
-                    .with(ColorOutput::BackColor, back_bytes.as_mut_slice())
-                    .with(ColorOutput::Color, color_bytes.as_mut_slice());
-                shader.shade(&colored, &mut outputs).unwrap();
-            }
-            let (primary, back_primary) = (primary.to_vec4(), back_primary.to_vec4());
-            let streams: [(ColorOutput, &[Vec4]); 6] = [
-                (ColorOutput::Color, &color),
-                (ColorOutput::Primary, &primary),
-                (ColorOutput::Secondary, &secondary),
-                (ColorOutput::BackColor, &back_color),
-                (ColorOutput::BackPrimary, &back_primary),
-                (ColorOutput::BackSecondary, &back_secondary),
-            ];
-            assert_matches_reference(&state, &colored, &streams, "Outputs");
-            assert_eq!(
-                bits(&color),
-                bits(&aos_colored),
-                "Outputs vs AoS, {n} points"
-            );
-            assert_eq!(color_bytes, bytes, "RGBA8 in Outputs vs alone, {n} points");
-            rounding += assert_rgba8_matches(
-                &state,
-                &colored,
-                ColorOutput::BackColor,
-                &back_color,
-                &back_bytes,
-            );
-
-            // Every point alone: lane 0 of a padded batch, bitwise the same colors.
-            for i in 0..n {
-                let one = input.single(i);
-                let mut alone = [Vec4::NAN; 1];
-                shader.shade(&one.aos(false), alone.as_mut_slice()).unwrap();
-                assert_eq!(bits(&alone), bits(&aos[i..=i]), "AoS point {i} of {n}");
-                let mut alone = [Vec4::NAN; 6];
+                // Outputs: all six streams, in every kind of target, plus a second RGBA8 copy
+                // of the color sum.
+                let mut color = vec![Vec4::NAN; n];
+                let mut primary = SoaColors::new(n, f32::NAN);
+                let mut secondary = vec![Vec4::NAN; n];
+                let mut back_color = vec![Vec4::NAN; n];
+                let mut back_primary = SoaColors::new(n, f32::NAN);
+                let mut back_secondary = vec![Vec4::NAN; n];
+                let mut back_bytes = vec![[7u8; 4]; n];
+                let mut color_bytes = vec![[7u8; 4]; n];
                 {
-                    let [a, b, c, d, e, f] = &mut alone;
-                    let (a, b, c) = (
-                        core::slice::from_mut(a),
-                        core::slice::from_mut(b),
-                        core::slice::from_mut(c),
-                    );
-                    let (d, e, f) = (
-                        core::slice::from_mut(d),
-                        core::slice::from_mut(e),
-                        core::slice::from_mut(f),
-                    );
-                    let mut outputs = Outputs::new();
-                    for (o, t) in ColorOutput::ALL.iter().zip([a, b, c, d, e, f]) {
-                        outputs = outputs.with(*o, t);
-                    }
-                    shader.shade(&one.aos(true), &mut outputs).unwrap();
+                    let mut p = primary.target();
+                    let mut bp = back_primary.target();
+                    let mut outputs = Outputs::new()
+                        .with(ColorOutput::Color, color.as_mut_slice())
+                        .with(ColorOutput::Primary, &mut p)
+                        .with(ColorOutput::Secondary, secondary.as_mut_slice())
+                        .with(ColorOutput::BackColor, back_color.as_mut_slice())
+                        .with(ColorOutput::BackPrimary, &mut bp)
+                        .with(ColorOutput::BackSecondary, back_secondary.as_mut_slice())
+                        .with(ColorOutput::BackColor, back_bytes.as_mut_slice())
+                        .with(ColorOutput::Color, color_bytes.as_mut_slice());
+                    shader.shade(&colored, &mut outputs).unwrap();
                 }
-                let along: Vec<Vec4> = streams.iter().map(|(_, s)| s[i]).collect();
-                assert_eq!(bits(&alone), bits(&along), "all outputs, point {i} of {n}");
+                let (primary, back_primary) = (primary.to_vec4(), back_primary.to_vec4());
+                let streams: [(ColorOutput, &[Vec4]); 6] = [
+                    (ColorOutput::Color, &color),
+                    (ColorOutput::Primary, &primary),
+                    (ColorOutput::Secondary, &secondary),
+                    (ColorOutput::BackColor, &back_color),
+                    (ColorOutput::BackPrimary, &back_primary),
+                    (ColorOutput::BackSecondary, &back_secondary),
+                ];
+                assert_matches_reference(&state, &colored, &streams, "Outputs");
+                assert_eq!(
+                    bits(&color),
+                    bits(&aos_colored),
+                    "Outputs vs AoS, {n} points"
+                );
+                assert_eq!(color_bytes, bytes, "RGBA8 in Outputs vs alone, {n} points");
+                rounding += assert_rgba8_matches(
+                    &state,
+                    &colored,
+                    ColorOutput::BackColor,
+                    &back_color,
+                    &back_bytes,
+                );
+
+                // Every point alone: lane 0 of a padded batch, bitwise the same colors.
+                for i in 0..n {
+                    let one = input.single(i);
+                    let mut alone = [Vec4::NAN; 1];
+                    shader.shade(&one.aos(false), alone.as_mut_slice()).unwrap();
+                    assert_eq!(bits(&alone), bits(&aos[i..=i]), "AoS point {i} of {n}");
+                    let mut alone = [Vec4::NAN; 6];
+                    {
+                        let [a, b, c, d, e, f] = &mut alone;
+                        let (a, b, c) = (
+                            core::slice::from_mut(a),
+                            core::slice::from_mut(b),
+                            core::slice::from_mut(c),
+                        );
+                        let (d, e, f) = (
+                            core::slice::from_mut(d),
+                            core::slice::from_mut(e),
+                            core::slice::from_mut(f),
+                        );
+                        let mut outputs = Outputs::new();
+                        for (o, t) in ColorOutput::ALL.iter().zip([a, b, c, d, e, f]) {
+                            outputs = outputs.with(*o, t);
+                        }
+                        shader.shade(&one.aos(true), &mut outputs).unwrap();
+                    }
+                    let along: Vec<Vec4> = streams.iter().map(|(_, s)| s[i]).collect();
+                    assert_eq!(bits(&alone), bits(&along), "all outputs, point {i} of {n}");
+                }
             }
         }
     }

@@ -25,7 +25,6 @@
 mod common;
 
 use common::batch;
-use gl_lighting::Shader;
 use gl_lighting::strategies::{self, Config, PointKind};
 use gl_lighting::verify::{self, Point};
 use proptest::prelude::*;
@@ -86,11 +85,14 @@ fn check_terms_of_batch(
     state: &gl_lighting::LightingState,
     points: &[Point],
 ) -> Result<(), String> {
-    let shader = Shader::new(state).expect("generated states are valid");
-    let kernel = shader.terms_batch(&batch(points));
-    for (lane, (point, terms)) in points.iter().zip(&kernel).enumerate() {
-        verify::compare_terms(state, point, terms)
-            .map_err(|e| format!("lane {lane}, {point:?}: {e}"))?;
+    for shader in common::shaders(state) {
+        let kernel = shader.terms_batch(&batch(points));
+        for (lane, (point, terms)) in points.iter().zip(&kernel).enumerate() {
+            verify::compare_terms(state, point, terms).map_err(|e| {
+                let backend = shader.backend().name();
+                format!("backend {backend}, lane {lane}, {point:?}: {e}")
+            })?;
+        }
     }
     Ok(())
 }
@@ -127,11 +129,12 @@ proptest! {
     fn every_output_matches_the_reference(
         (state, points) in strategies::state_and_points(&Config::default(), 8)
     ) {
-        let shader = Shader::new(&state).expect("generated states are valid");
-        let colors = shader.shade_batch(&batch(&points));
-        let report = verify::compare_batch(&state, &points, &colors);
-        prop_assert!(report.passed(), "{}", report);
-        prop_assert_eq!(report.values, 8 * 6 * 4);
+        for shader in common::shaders(&state) {
+            let colors = shader.shade_batch(&batch(&points));
+            let report = verify::compare_batch(&state, &points, &colors);
+            prop_assert!(report.passed(), "backend {}: {}", shader.backend().name(), report);
+            prop_assert_eq!(report.values, 8 * 6 * 4);
+        }
     }
 }
 

@@ -122,62 +122,72 @@ fn name(component: usize) -> &'static str {
     SOA_NAMES[component]
 }
 
+/// How many backends this CPU runs (each test below runs every one).
+fn backends() -> usize {
+    gl_lighting::Backend::ALL
+        .into_iter()
+        .filter(|b| b.is_supported())
+        .count()
+}
+
 #[test]
 fn a_non_finite_lane_gets_the_same_class_of_colors_on_both_paths() {
     let mut checked = 0;
     for (state_name, state) in states() {
-        let shader = Shader::new(&state).expect("a valid state");
-        for (component, value) in corruptions() {
-            for lane in 0..8 {
-                let mut points = ordinary_points();
-                points[lane] = corrupt(points[lane], component, value);
-                let p = points[lane];
-                let kernel = lane_colors(&shader.shade_batch(&PointBatch::from(points)), lane);
-                let reference = reference_colors(&reference::shade_colored(
-                    &state, p.position, p.normal, p.color,
-                ));
-                assert_eq!(
-                    class(&kernel),
-                    class(&reference),
-                    "{state_name}, {} = {value}, lane {lane}: kernel {kernel:?}, reference {reference:?}",
-                    name(component)
-                );
-                checked += 1;
+        for shader in checks::common::shaders(&state) {
+            for (component, value) in corruptions() {
+                for lane in 0..8 {
+                    let mut points = ordinary_points();
+                    points[lane] = corrupt(points[lane], component, value);
+                    let p = points[lane];
+                    let kernel = lane_colors(&shader.shade_batch(&PointBatch::from(points)), lane);
+                    let reference = reference_colors(&reference::shade_colored(
+                        &state, p.position, p.normal, p.color,
+                    ));
+                    assert_eq!(
+                        class(&kernel),
+                        class(&reference),
+                        "{state_name}, {} = {value}, lane {lane}: kernel {kernel:?}, reference {reference:?}",
+                        name(component)
+                    );
+                    checked += 1;
+                }
             }
         }
     }
-    // 4 states x 30 corruptions x 8 lanes.
-    assert_eq!(checked, 4 * 30 * 8);
+    // 4 states x 30 corruptions x 8 lanes, on every backend.
+    assert_eq!(checked, 4 * 30 * 8 * backends());
 }
 
 #[test]
 fn a_non_finite_lane_leaves_the_other_lanes_bitwise_unchanged() {
     for (state_name, state) in states() {
-        let shader = Shader::new(&state).expect("a valid state");
-        let clean_points = ordinary_points();
-        let clean = shader.shade_batch(&PointBatch::from(clean_points));
-        let clean_terms = shader.terms_batch(&PointBatch::from(clean_points));
-        for (component, value) in corruptions() {
-            for lane in 0..8 {
-                let mut points = clean_points;
-                points[lane] = corrupt(points[lane], component, value);
-                let colors = shader.shade_batch(&PointBatch::from(points));
-                let terms = shader.terms_batch(&PointBatch::from(points));
-                for other in (0..8).filter(|&i| i != lane) {
-                    let (got, want) = (lane_colors(&colors, other), lane_colors(&clean, other));
-                    assert!(
-                        got.iter().zip(&want).all(|(a, b)| same_color(*a, *b)),
-                        "{state_name}, {} = {value} in lane {lane} changed lane {other}: {got:?} != {want:?}",
-                        name(component)
-                    );
-                    // Debug prints every f32 exactly; equal text is equal bits (up to NaN
-                    // payloads).
-                    assert_eq!(
-                        format!("{:?}", terms[other]),
-                        format!("{:?}", clean_terms[other]),
-                        "{state_name}, {} = {value} in lane {lane} changed lane {other}'s terms",
-                        name(component)
-                    );
+        for shader in checks::common::shaders(&state) {
+            let clean_points = ordinary_points();
+            let clean = shader.shade_batch(&PointBatch::from(clean_points));
+            let clean_terms = shader.terms_batch(&PointBatch::from(clean_points));
+            for (component, value) in corruptions() {
+                for lane in 0..8 {
+                    let mut points = clean_points;
+                    points[lane] = corrupt(points[lane], component, value);
+                    let colors = shader.shade_batch(&PointBatch::from(points));
+                    let terms = shader.terms_batch(&PointBatch::from(points));
+                    for other in (0..8).filter(|&i| i != lane) {
+                        let (got, want) = (lane_colors(&colors, other), lane_colors(&clean, other));
+                        assert!(
+                            got.iter().zip(&want).all(|(a, b)| same_color(*a, *b)),
+                            "{state_name}, {} = {value} in lane {lane} changed lane {other}: {got:?} != {want:?}",
+                            name(component)
+                        );
+                        // Debug prints every f32 exactly; equal text is equal bits (up to NaN
+                        // payloads).
+                        assert_eq!(
+                            format!("{:?}", terms[other]),
+                            format!("{:?}", clean_terms[other]),
+                            "{state_name}, {} = {value} in lane {lane} changed lane {other}'s terms",
+                            name(component)
+                        );
+                    }
                 }
             }
         }
@@ -227,47 +237,48 @@ fn a_non_finite_point_leaves_the_other_points_of_a_slice_unchanged() {
 fn a_non_finite_lane_is_nan_in_every_output() {
     let mut checked = 0;
     for (state_name, state) in states() {
-        let shader = Shader::new(&state).expect("a valid state");
-        let clean = shader.shade_batch(&PointBatch::from(ordinary_points()));
-        for (component, value) in corruptions() {
-            for lane in 0..8 {
-                let mut points = ordinary_points();
-                points[lane] = corrupt(points[lane], component, value);
-                let p = points[lane];
-                let colors = shader.shade_batch(&PointBatch::from(points));
-                let kernel = lane_colors(&colors, lane);
-                if component >= 6 && state.color_material.is_none() {
-                    // Without color material the point's color is not an input at all.
-                    assert!(
-                        kernel
-                            .iter()
-                            .zip(&lane_colors(&clean, lane))
-                            .all(|(a, b)| same_color(*a, *b)),
-                        "{state_name}: an unused color changed the lane"
-                    );
-                    continue;
+        for shader in checks::common::shaders(&state) {
+            let clean = shader.shade_batch(&PointBatch::from(ordinary_points()));
+            for (component, value) in corruptions() {
+                for lane in 0..8 {
+                    let mut points = ordinary_points();
+                    points[lane] = corrupt(points[lane], component, value);
+                    let p = points[lane];
+                    let colors = shader.shade_batch(&PointBatch::from(points));
+                    let kernel = lane_colors(&colors, lane);
+                    if component >= 6 && state.color_material.is_none() {
+                        // Without color material the point's color is not an input at all.
+                        assert!(
+                            kernel
+                                .iter()
+                                .zip(&lane_colors(&clean, lane))
+                                .all(|(a, b)| same_color(*a, *b)),
+                            "{state_name}: an unused color changed the lane"
+                        );
+                        continue;
+                    }
+                    let reference = reference_colors(&reference::shade_colored(
+                        &state, p.position, p.normal, p.color,
+                    ));
+                    let two_side = state.light_model.two_side;
+                    for (path, colors) in [("kernel", kernel), ("reference", reference)] {
+                        // Without two-sided lighting the back outputs stay zero.
+                        let outputs = if two_side { &colors[..] } else { &colors[..3] };
+                        assert!(
+                            outputs.iter().all(|c| c.is_nan_mask().all()),
+                            "{state_name}, {} = {value}, lane {lane}: {path} {colors:?}",
+                            name(component)
+                        );
+                    }
+                    // In 8 bits a NaN channel is 0, on both paths.
+                    assert_eq!(rgba8(kernel[0]), [0; 4]);
+                    let mut bytes = [[9u8; 4]; 8];
+                    shader
+                        .shade(&Columns::new(&points).source(), bytes.as_mut_slice())
+                        .expect("equal lengths");
+                    assert_eq!(bytes[lane], [0; 4], "{state_name}: RGBA8 of a NaN lane");
+                    checked += 1;
                 }
-                let reference = reference_colors(&reference::shade_colored(
-                    &state, p.position, p.normal, p.color,
-                ));
-                let two_side = state.light_model.two_side;
-                for (path, colors) in [("kernel", kernel), ("reference", reference)] {
-                    // Without two-sided lighting the back outputs stay zero.
-                    let outputs = if two_side { &colors[..] } else { &colors[..3] };
-                    assert!(
-                        outputs.iter().all(|c| c.is_nan_mask().all()),
-                        "{state_name}, {} = {value}, lane {lane}: {path} {colors:?}",
-                        name(component)
-                    );
-                }
-                // In 8 bits a NaN channel is 0, on both paths.
-                assert_eq!(rgba8(kernel[0]), [0; 4]);
-                let mut bytes = [[9u8; 4]; 8];
-                shader
-                    .shade(&Columns::new(&points).source(), bytes.as_mut_slice())
-                    .expect("equal lengths");
-                assert_eq!(bytes[lane], [0; 4], "{state_name}: RGBA8 of a NaN lane");
-                checked += 1;
             }
         }
     }
@@ -278,7 +289,7 @@ fn a_non_finite_lane_is_nan_in_every_output() {
         .filter(|(_, s)| s.color_material.is_some())
         .count();
     assert!(with_colors > 0);
-    assert_eq!(checked, (4 * 18 + with_colors * 12) * 8);
+    assert_eq!(checked, (4 * 18 + with_colors * 12) * 8 * backends());
 }
 
 // ---------------------------------------------------------------------------------------

@@ -12,7 +12,9 @@
 #![allow(dead_code)]
 
 use gl_lighting::verify::Point;
-use gl_lighting::{AosPoints, ColorOutput, Outputs, PointBatch, PointSource, Shader};
+use gl_lighting::{
+    AosPoints, Backend, ColorOutput, LightingState, Outputs, PointBatch, PointSource, Shader,
+};
 use glam::{Vec3, Vec4};
 
 // ---------------------------------------------------------------------------------------
@@ -143,6 +145,22 @@ impl Columns {
             color: Some(&self.color),
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Every backend
+// ---------------------------------------------------------------------------------------
+
+/// One shader for `state` per backend this CPU runs (portable first), so that a test
+/// holds every backend to the same rules in one `cargo test`; panics if the state is
+/// invalid. The backend is in each shader's `backend()`, for failure messages.
+pub fn shaders(state: &LightingState) -> Vec<Shader> {
+    let shader = Shader::new(state).unwrap_or_else(|e| panic!("a valid state, but {e}"));
+    Backend::ALL
+        .into_iter()
+        .filter(|b| b.is_supported())
+        .map(|b| shader.clone().with_backend(b).expect("a supported backend"))
+        .collect()
 }
 
 /// The 8 points of `points` as a kernel batch; panics unless there are exactly 8.

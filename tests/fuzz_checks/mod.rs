@@ -19,8 +19,8 @@ use gl_lighting::reference::{self, Shaded, Terms};
 use gl_lighting::scene::Scene;
 use gl_lighting::verify::{self, Point, lane_colors};
 use gl_lighting::{
-    AosPoints, BatchColors, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, Face,
-    Light, LightModel, LightingState, Material, Outputs, PointBatch, ShadeError, Shader,
+    AosPoints, Backend, BatchColors, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput,
+    Face, Light, LightModel, LightingState, Material, Outputs, PointBatch, ShadeError, Shader,
     SoaColorsMut, SoaPoints, StateErrorKind, Vertex, rgba8,
 };
 use glam::{Vec3, Vec4};
@@ -748,53 +748,53 @@ pub fn check_state_validate(data: &[u8]) {
 pub fn check_kernel_vs_reference(data: &[u8]) {
     let mut input = Input::new(data);
     let state = decode_state(&mut input, Values::Valid, 8);
-    let shader = Shader::new(&state)
-        .unwrap_or_else(|e| panic!("a state valid by construction was rejected: {e}\n{state:#?}"));
-    let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
-    let batch = PointBatch::from(points);
-    let terms = shader.terms_batch(&batch);
-    let colors = shader.shade_batch(&batch);
-    let context = || format!("{state:#?}\npoints {points:#?}");
-    for (lane, p) in points.iter().enumerate() {
-        let ctx = || format!("lane {lane}: {p:?}\n{}", context());
-        if !must_be_finite(&state, p) {
-            let reference = reference::shade_colored(&state, p.position, p.normal, p.color);
-            assert_nan_everywhere(&state, "kernel", &lane_colors(&colors, lane), &ctx);
-            assert_nan_everywhere(&state, "reference", &reference_colors(&reference), &ctx);
-            continue;
+    for shader in common::shaders(&state) {
+        let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
+        let batch = PointBatch::from(points);
+        let terms = shader.terms_batch(&batch);
+        let colors = shader.shade_batch(&batch);
+        let context = || format!("{state:#?}\npoints {points:#?}");
+        for (lane, p) in points.iter().enumerate() {
+            let ctx = || format!("lane {lane}: {p:?}\n{}", context());
+            if !must_be_finite(&state, p) {
+                let reference = reference::shade_colored(&state, p.position, p.normal, p.color);
+                assert_nan_everywhere(&state, "kernel", &lane_colors(&colors, lane), &ctx);
+                assert_nan_everywhere(&state, "reference", &reference_colors(&reference), &ctx);
+                continue;
+            }
+            let reference = reference::terms_colored(&state, p.position, p.normal, p.color);
+            assert_colors_in_range(
+                "kernel",
+                &lane_colors(&colors, lane),
+                state.clamp_vertex_color,
+                &ctx,
+            );
+            assert_colors_in_range(
+                "reference",
+                &reference_colors(&reference.colors()),
+                state.clamp_vertex_color,
+                &ctx,
+            );
+            assert_colors_in_range(
+                "kernel terms",
+                &reference_colors(&terms[lane].colors()),
+                state.clamp_vertex_color,
+                &ctx,
+            );
+            if comparable(&state, p)
+                && let Err(e) = verify::compare_terms(&state, p, &terms[lane])
+            {
+                panic!("{e}\n{}", ctx());
+            }
         }
-        let reference = reference::terms_colored(&state, p.position, p.normal, p.color);
-        assert_colors_in_range(
-            "kernel",
-            &lane_colors(&colors, lane),
-            state.clamp_vertex_color,
-            &ctx,
-        );
-        assert_colors_in_range(
-            "reference",
-            &reference_colors(&reference.colors()),
-            state.clamp_vertex_color,
-            &ctx,
-        );
-        assert_colors_in_range(
-            "kernel terms",
-            &reference_colors(&terms[lane].colors()),
-            state.clamp_vertex_color,
-            &ctx,
-        );
-        if comparable(&state, p)
-            && let Err(e) = verify::compare_terms(&state, p, &terms[lane])
-        {
-            panic!("{e}\n{}", ctx());
-        }
+        let keep: Vec<usize> = (0..LANES)
+            .filter(|&i| comparable(&state, &points[i]))
+            .collect();
+        let lanes: Vec<[Vec4; 6]> = keep.iter().map(|&i| lane_colors(&colors, i)).collect();
+        let report = verify::compare_point_colors(&state, &pick(&points, &keep), &lanes);
+        assert!(report.passed(), "{report}\n{}", context());
+        check_lane_isolation(&shader, &points, &colors);
     }
-    let keep: Vec<usize> = (0..LANES)
-        .filter(|&i| comparable(&state, &points[i]))
-        .collect();
-    let lanes: Vec<[Vec4; 6]> = keep.iter().map(|&i| lane_colors(&colors, i)).collect();
-    let report = verify::compare_point_colors(&state, &pick(&points, &keep), &lanes);
-    assert!(report.passed(), "{report}\n{}", context());
-    check_lane_isolation(&shader, &points, &colors);
 }
 
 /// The decided result of a point with non-finite input: NaN in every channel of every output
@@ -992,6 +992,14 @@ pub fn decode_slices(data: &[u8]) -> SlicesCase {
     let distinct = usize::from(input.byte() % 8) + 1;
     let pool: Vec<Point> = (0..distinct).map(|_| decode_point(&mut input)).collect();
     let points: Vec<Point> = (0..n).map(|i| pool[i % distinct]).collect();
+    // The backend comes last, so that inputs decoded before backends existed still mean
+    // what they meant (reading past the end gives 0: the portable backend).
+    let backends: Vec<Backend> = Backend::ALL
+        .into_iter()
+        .filter(|b| b.is_supported())
+        .collect();
+    let backend = backends[usize::from(input.byte()) % backends.len()];
+    let shader = shader.with_backend(backend).expect("a supported backend");
     SlicesCase {
         shader,
         points,
@@ -1007,7 +1015,8 @@ impl SlicesCase {
     /// The case's parameters, for a failure message.
     fn describe(&self) -> String {
         format!(
-            "n {}, {:?}, {:?}, colors {}, wrapper {}, {:?}",
+            "backend {}, n {}, {:?}, {:?}, colors {}, wrapper {}, {:?}",
+            self.shader.backend().name(),
             self.points.len(),
             self.layout,
             self.sink,
