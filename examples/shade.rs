@@ -98,7 +98,15 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Command, String>
 
 /// Shades every vertex through the SIMD slice drivers, all outputs in one pass.
 fn shade_simd(scene: &Scene) -> Result<ShadeOutput, String> {
+    // An unusable GL_LIGHTING_BACKEND is an error here, not a fallback: the caller asked.
+    gl_lighting::Backend::from_env().map_err(|e| e.to_string())?;
     let shader = Shader::new(&scene.state).map_err(|e| e.to_string())?;
+    // On stderr, so that the JSON on stdout stays clean.
+    eprintln!(
+        "shade: backend {} ({})",
+        shader.backend().name(),
+        shader.backend().instruction_set()
+    );
     let n = scene.vertices.len();
     let position: Vec<_> = scene.vertices.iter().map(|v| v.position).collect();
     let normal: Vec<_> = scene.vertices.iter().map(|v| v.normal).collect();

@@ -169,7 +169,11 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let rows = [
         (
-            format!("simd ({})", gl_lighting::instruction_set()),
+            format!(
+                "simd ({}, {})",
+                gl_lighting::Backend::selected().name(),
+                gl_lighting::instruction_set()
+            ),
             simd_time,
             simd_runs,
         ),
@@ -212,6 +216,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // An unusable GL_LIGHTING_BACKEND is an error here, not a fallback: the caller asked.
+    if let Err(e) = gl_lighting::Backend::from_env() {
+        let _ = writeln!(std::io::stderr(), "render: {e}");
+        return ExitCode::from(2);
+    }
     match run(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
