@@ -22,9 +22,14 @@
 //! - [`state`]: the GL state types with OpenGL's defaults, and validation.
 //! - [`reference`](mod@reference): the scalar reference path with its per-term breakdown,
 //!   the crate's definition of correct, and the decided edge cases.
-//! - [`Shader`]: the prepared state (everything that depends only on state, computed once)
-//!   and the 8-lane kernel ([`Shader::shade_batch`], [`Shader::terms_batch`]) on the lane
-//!   types [`PointBatch`], [`Vec3x8`], [`ColorX8`] and [`BatchColors`].
+//! - [`PointBatch`], [`Vec3x8`], [`ColorX8`], [`BatchColors`]: the public batch types,
+//!   8 points or colors in structure-of-arrays lanes.
+//! - The kernel (private module `kernel`): the prepared state (everything that depends
+//!   only on state, computed once, in `kernel::prepared`), the lighting sum written once
+//!   over a lane type, and its backends (`kernel::backend`: [`Backend`], the run-time
+//!   choice among `portable`, `avx2` and `avx512`, and each backend's lane type).
+//! - [`Shader`]: a validated state, its prepared form and its backend, with the batch entry
+//!   points [`Shader::shade_batch`] and [`Shader::terms_batch`].
 //! - [`drivers`]: slice drivers for SoA, AoS and interleaved input, `f32`, `Vec4` and RGBA8
 //!   output, several outputs at once ([`Outputs`]).
 //! - [`transform`]: the vertex front end, object-space points through the modelview and
@@ -48,10 +53,11 @@
 //!
 //! A change to the equation starts in [`reference`](mod@reference), which the tests treat as
 //! the definition, then moves to the prepared state and the kernel (private modules
-//! `shader` and `kernel`), which must agree with it under the [`verify`] rules. A new light
+//! `kernel::prepared` and `kernel`), which must agree with it under the [`verify`] rules on
+//! every backend. A new light
 //! or material attribute touches, today: its field, default and validation in [`state`];
 //! its key in `scene` (and `docs/scene-format.md`); its term in
-//! [`reference`](mod@reference); its state-only constants in `shader` and its lane
+//! [`reference`](mod@reference); its state-only constants in `kernel::prepared` and its lane
 //! arithmetic in `kernel`; its range in [`verify`] (how far another implementation may
 //! be off); its generator in `strategies`; and the fuzz checks' state decoder
 //! (`tests/fuzz_checks/mod.rs`), which builds states from raw bytes. The drivers,
@@ -90,9 +96,13 @@
 //!
 //! ## Speed
 //!
-//! `wide` picks its instructions at compile time: build with
-//! `RUSTFLAGS="-C target-cpu=native"` to get 256-bit AVX2 with FMA instead of two SSE2
-//! halves; [`instruction_set`] reports which one a build uses.
+//! The backend is chosen at run time from the CPU's features ([`Backend::detect`]): 512-bit
+//! AVX-512F, 256-bit AVX2 with FMA, or the portable `wide::f32x8` (two SSE2 halves in a
+//! default x86-64 build). No `RUSTFLAGS` are needed. `GL_LIGHTING_BACKEND` or
+//! [`Shader::with_backend`] choose one explicitly; [`instruction_set`] reports what new
+//! shaders run. The kernel never produces a subnormal number on ordinary data (factors
+//! below 2⁻⁶³ are flushed at their source, see [`reference::FLUSH_LIMIT`]), so its speed
+//! does not depend on the points.
 
 #![deny(missing_docs)]
 
