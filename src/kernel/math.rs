@@ -135,7 +135,9 @@ pub(crate) fn pow<L: Lanes>(x: L, s: f32, floor: f32) -> L {
 /// which is what the verification rules allow to be 0. Never 0 itself, so that 0^s = 0 is
 /// a flushed lane too.
 pub(crate) fn flush_floor(s: f32) -> f32 {
-    let exact = f64::from(FLUSH_LIMIT).powf(1.0 / f64::from(s));
+    const _: () = assert!(FLUSH_LIMIT == 1.0 / 9_223_372_036_854_775_808.0);
+    // FLUSH_LIMIT^(1/s) = 2^(-63/s): exp2 costs less than powf when shaders are made often.
+    let exact = (-63.0 / f64::from(s)).exp2();
     let mut floor = exact as f32;
     // Rounded to nearest, the f32 may lie above the exact root: step down so that every
     // flushed x is below it.
