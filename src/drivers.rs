@@ -17,7 +17,7 @@ use crate::kernel::prepared::Prepared;
 use crate::shader::Shader;
 use core::fmt;
 use glam::{Vec3, Vec4};
-use wide::{f32x8, i32x8};
+use wide::f32x8;
 
 /// Points per batch: the kernel's lane count.
 pub const LANES: usize = 8;
@@ -92,6 +92,43 @@ pub trait PointSource {
     /// Loads points `start .. start + count` (`count` <= 8, in bounds) into a batch; lanes
     /// from `count` on are padding.
     fn load(&self, start: usize, count: usize) -> PointBatch;
+
+    /// Not part of the API: which built-in layout this is, if any. The drivers load the
+    /// built-in layouts with the backend's own instructions (see [`BuiltinSource`]);
+    /// other sources keep the default, `BuiltinSource::None`, and are read through
+    /// [`PointSource::load`].
+    #[doc(hidden)]
+    #[inline(always)]
+    fn builtin(&self) -> BuiltinSource<'_> {
+        BuiltinSource::None
+    }
+}
+
+/// Not part of the API: a built-in layout the drivers move with the backend's
+/// instructions. `wide` picks its instructions when the crate is compiled, so the built-in
+/// `load`/`store` code is SSE2 in a default x86-64 build even when the kernel runs AVX
+/// code; the drivers use these variants to reach the backend's own code instead. Both
+/// paths move the same bits.
+#[doc(hidden)]
+#[derive(Debug)]
+pub enum BuiltinSource<'a> {
+    /// Interleaved vertices.
+    Vertices(&'a [Vertex]),
+    /// Any other source.
+    None,
+}
+
+/// Not part of the API: a built-in color target the drivers store with the backend's
+/// instructions (see [`BuiltinSource`]).
+#[doc(hidden)]
+#[derive(Debug)]
+pub enum BuiltinTarget<'a> {
+    /// `Vec4` colors.
+    Vec4s(&'a mut [Vec4]),
+    /// RGBA8 colors.
+    Rgba8(&'a mut [[u8; 4]]),
+    /// Any other target.
+    None,
 }
 
 /// Copies `s[start .. start + count]` into 8 lanes, padding with `pad` from `count` on. A
@@ -215,30 +252,39 @@ impl PointSource for [Vertex] {
 
     #[inline(always)]
     fn load(&self, start: usize, count: usize) -> PointBatch {
+        load_vertices::<f32x8>(self, start, count)
+    }
+
+    #[inline(always)]
+    fn builtin(&self) -> BuiltinSource<'_> {
+        BuiltinSource::Vertices(self)
+    }
+}
+
+/// Vertices `start .. start + count` as a batch, moved by `L`'s code.
+#[inline(always)]
+fn load_vertices<L: Lanes>(s: &[Vertex], start: usize, count: usize) -> PointBatch {
+    let [px, py, pz, nx, ny, nz] = if count == LANES {
+        L::load_vertices(s[start..start + LANES].try_into().expect("8 lanes"))
+    } else {
         let pad = Vertex {
             position: PAD_POSITION.to_array(),
             normal: PAD_NORMAL.to_array(),
         };
-        let v = gather(self, start, count, pad);
-        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose: row k
-        // of the result is component k of the 8 vertices.
-        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
-            let (p, n) = (v.position, v.normal);
-            f32x8::new([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
-        }));
-        PointBatch::new(
-            Vec3x8 {
-                x: px,
-                y: py,
-                z: pz,
-            },
-            Vec3x8 {
-                x: nx,
-                y: ny,
-                z: nz,
-            },
-        )
-    }
+        L::load_vertices(&gather(s, start, count, pad))
+    };
+    PointBatch::new(
+        Vec3x8 {
+            x: px,
+            y: py,
+            z: pz,
+        },
+        Vec3x8 {
+            x: nx,
+            y: ny,
+            z: nz,
+        },
+    )
 }
 
 /// Which of a batch's colors an output receives.
@@ -312,6 +358,15 @@ pub trait ColorTarget {
     }
     /// Stores lanes `0 .. count` of `c` at `start ..`; the drivers guarantee bounds.
     fn store(&mut self, start: usize, count: usize, c: &ColorX8);
+
+    /// Not part of the API: which built-in target this is, if any (see
+    /// [`BuiltinSource`]); other targets keep the default, `BuiltinTarget::None`, and are
+    /// written through [`ColorTarget::store`].
+    #[doc(hidden)]
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        BuiltinTarget::None
+    }
 }
 
 impl<T: ColorTarget + ?Sized> ColorTarget for &mut T {
@@ -326,6 +381,11 @@ impl<T: ColorTarget + ?Sized> ColorTarget for &mut T {
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         (**self).store(start, count, c);
+    }
+
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        (**self).builtin()
     }
 }
 
@@ -381,24 +441,35 @@ impl ColorTarget for [Vec4] {
 
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        // An 8 x 8 transpose (shuffles, with AVX) puts lane i's (r, g, b, a) at the start of
-        // row i; the upper half of each row is a copy that is never read.
-        let rows = f32x8::transpose([c.r, c.g, c.b, c.a, c.r, c.g, c.b, c.a]);
-        for (out, row) in self[start..start + count].iter_mut().zip(rows) {
-            let row = row.as_array();
-            *out = Vec4::new(row[0], row[1], row[2], row[3]);
-        }
+        store_lanes(self, start, count, c, f32x8::store_vec4s);
+    }
+
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        BuiltinTarget::Vec4s(self)
     }
 }
 
-/// Converts one channel to 8 bits as a GL driver writes an 8-bit framebuffer: clamp to
-/// [0, 1], then round to nearest (`floor(c * 255 + 0.5)`).
+/// Stores lanes `0 .. count` of `c` at `s[start ..]` with `store`, which writes all 8: in
+/// place when they fit, else through a buffer.
 #[inline(always)]
-fn to_unorm8(v: f32x8) -> i32x8 {
-    v.fast_max(f32x8::ZERO)
-        .fast_min(f32x8::ONE)
-        .mul_add(f32x8::splat(255.0), f32x8::splat(0.5))
-        .fast_trunc_int()
+fn store_lanes<T: Copy + Default>(
+    s: &mut [T],
+    start: usize,
+    count: usize,
+    c: &ColorX8,
+    store: impl Fn(&ColorX8, &mut [T; LANES]),
+) {
+    if count == LANES {
+        store(
+            c,
+            (&mut s[start..start + LANES]).try_into().expect("8 lanes"),
+        );
+    } else {
+        let mut lanes = [T::default(); LANES];
+        store(c, &mut lanes);
+        s[start..start + count].copy_from_slice(&lanes[..count]);
+    }
 }
 
 /// The RGBA8 value of one color, by the same rule as the RGBA8 driver output.
@@ -412,18 +483,16 @@ impl ColorTarget for [[u8; 4]] {
         <[[u8; 4]]>::len(self)
     }
 
+    /// Converts each channel as a GL driver writes an 8-bit framebuffer: clamp to [0, 1],
+    /// then round to nearest (`floor(c * 255 + 0.5)`).
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        // Pack in lanes: each channel is in [0, 255] by the clamp, so the shifts and ors
-        // build the little-endian RGBA word of every point at once.
-        let packed: i32x8 = to_unorm8(c.r)
-            | (to_unorm8(c.g) << 8)
-            | (to_unorm8(c.b) << 16)
-            | (to_unorm8(c.a) << 24);
-        let words = packed.to_array();
-        for (out, word) in self[start..start + count].iter_mut().zip(words) {
-            *out = (word as u32).to_le_bytes();
-        }
+        store_lanes(self, start, count, c, f32x8::store_rgba8);
+    }
+
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        BuiltinTarget::Rgba8(self)
     }
 }
 
@@ -468,6 +537,14 @@ pub trait Output {
     fn check_len(&self, n: usize) -> Result<(), ShadeError>;
     /// Stores lanes `0 .. count` of `c` at `start ..`.
     fn store(&mut self, start: usize, count: usize, c: &BatchColors);
+
+    /// Not part of the API: the built-in target that receives the front color sum, when
+    /// this output is one target (see [`BuiltinSource`]).
+    #[doc(hidden)]
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        BuiltinTarget::None
+    }
 }
 
 impl<T: ColorTarget + ?Sized> Output for T {
@@ -478,6 +555,11 @@ impl<T: ColorTarget + ?Sized> Output for T {
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &BatchColors) {
         ColorTarget::store(self, start, count, &c.front.color);
+    }
+
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        ColorTarget::builtin(self)
     }
 }
 
@@ -522,10 +604,10 @@ impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
         while n - start >= G::BATCHES * LANES {
             let mut batches = [PointBatch::default(); MAX_GROUP_BATCHES];
             for (k, b) in batches[..G::BATCHES].iter_mut().enumerate() {
-                *b = points.load(start + k * LANES, LANES);
+                *b = load::<U, P>(points, start + k * LANES, LANES);
             }
             prepared.shade_group::<G>(&batches[..G::BATCHES], |k, c| {
-                out.store(start + k * LANES, LANES, &c)
+                store::<U, O>(out, start + k * LANES, LANES, &c)
             });
             start += G::BATCHES * LANES;
         }
@@ -536,16 +618,37 @@ impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
                 let first = start + k * LANES;
                 if first < n {
                     counts[k] = (n - first).min(LANES);
-                    batches[k] = points.load(first, counts[k]);
+                    batches[k] = load::<U, P>(points, first, counts[k]);
                 }
             }
             prepared.shade_group::<U>(&batches[..U::BATCHES], |k, c| {
                 if counts[k] > 0 {
-                    out.store(start + k * LANES, counts[k], &c);
+                    store::<U, O>(out, start + k * LANES, counts[k], &c);
                 }
             });
             start += U::BATCHES * LANES;
         }
+    }
+}
+
+/// Loads a batch, a built-in layout with `L`'s moves. `builtin` is a constant for a
+/// concrete source, so the match folds away.
+#[inline(always)]
+fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usize) -> PointBatch {
+    match points.builtin() {
+        BuiltinSource::Vertices(v) => load_vertices::<L>(v, start, count),
+        BuiltinSource::None => points.load(start, count),
+    }
+}
+
+/// Stores a batch's front color sum into a built-in target with `L`'s moves, or the
+/// batch through [`Output::store`].
+#[inline(always)]
+fn store<L: Lanes, O: Output + ?Sized>(out: &mut O, start: usize, count: usize, c: &BatchColors) {
+    match out.builtin() {
+        BuiltinTarget::Vec4s(s) => store_lanes(s, start, count, &c.front.color, L::store_vec4s),
+        BuiltinTarget::Rgba8(s) => store_lanes(s, start, count, &c.front.color, L::store_rgba8),
+        BuiltinTarget::None => out.store(start, count, c),
     }
 }
 

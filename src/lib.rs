@@ -117,6 +117,8 @@ pub use drivers::{
     AosPoints, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError, SoaColorsMut,
     SoaPoints, Vertex, rgba8,
 };
+#[doc(hidden)]
+pub use drivers::{BuiltinSource, BuiltinTarget};
 pub use kernel::backend::{Backend, BackendError};
 pub use shader::{Shader, instruction_set};
 pub use state::{

@@ -8,8 +8,11 @@
 //! halves with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color
 //! whether it was shaded in a group or alone.
 
+use crate::batch::ColorX8;
+use crate::drivers::Vertex;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
-use wide::{f32x8, u32x8};
+use glam::Vec4;
+use wide::{f32x8, i32x8, u32x8};
 
 /// The operations the kernel needs from a vector of f32 lanes. Comparisons return masks
 /// (all bits set where true) in the same type.
@@ -50,6 +53,54 @@ pub(crate) trait Lanes:
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self;
     /// Batch `k` of the value.
     fn batch(self, k: usize) -> f32x8;
+
+    // The drivers' moves between the built-in layouts and batches. They are here, and not
+    // in the layouts' trait impls, because `wide` picks its instructions when the crate is
+    // compiled: its shuffles are SSE2 in a default build even inside a backend's
+    // `#[target_feature]` entry point, while a backend's own code uses its instructions.
+    // Each moves bits only (the RGBA8 pack computes exactly what `wide` computes), so a
+    // point's colors do not depend on the path. The defaults are the `wide` code.
+
+    /// Eight vertices as the components (px, py, pz, nx, ny, nz), lane i from `v[i]`.
+    #[inline(always)]
+    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
+        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
+            let (p, n) = (v.position, v.normal);
+            f32x8::new([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
+        }));
+        [px, py, pz, nx, ny, nz]
+    }
+
+    /// Lane i of `c` as `out[i]`.
+    #[inline(always)]
+    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+        // The upper half of each transposed row is a copy that is never read.
+        let rows = f32x8::transpose([c.r, c.g, c.b, c.a, c.r, c.g, c.b, c.a]);
+        for (out, row) in out.iter_mut().zip(rows) {
+            let row = row.as_array();
+            *out = Vec4::new(row[0], row[1], row[2], row[3]);
+        }
+    }
+
+    /// Lane i of `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
+    /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
+    #[inline(always)]
+    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+        let unorm8 = |v: f32x8| {
+            v.fast_max(f32x8::ZERO)
+                .fast_min(f32x8::ONE)
+                .mul_add(f32x8::splat(255.0), f32x8::splat(0.5))
+                .fast_trunc_int()
+        };
+        // Each channel is in [0, 255] by the clamp, so the shifts and ors build the
+        // little-endian RGBA word of every point at once.
+        let packed: i32x8 =
+            unorm8(c.r) | (unorm8(c.g) << 8) | (unorm8(c.b) << 16) | (unorm8(c.a) << 24);
+        for (out, word) in out.iter_mut().zip(packed.to_array()) {
+            *out = (word as u32).to_le_bytes();
+        }
+    }
 }
 
 /// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
@@ -220,5 +271,17 @@ impl<L: Lanes> Lanes for Pair<L> {
         } else {
             self.1.batch(k - L::BATCHES)
         }
+    }
+    #[inline(always)]
+    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+        L::load_vertices(v)
+    }
+    #[inline(always)]
+    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+        L::store_vec4s(c, out)
+    }
+    #[inline(always)]
+    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+        L::store_rgba8(c, out)
     }
 }

@@ -14,9 +14,12 @@
 //! so that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
+use crate::batch::ColorX8;
+use crate::drivers::Vertex;
 use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
+use glam::Vec4;
 use wide::f32x8;
 
 /// Eight f32 lanes in one `ymm` register.
@@ -146,6 +149,131 @@ impl Lanes for Avx2 {
         unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), self.0) };
         f32x8::from(lanes)
     }
+    #[inline(always)]
+    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+        load_vertices(v)
+    }
+    #[inline(always)]
+    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+        store_vec4s(c, out)
+    }
+    #[inline(always)]
+    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+        store_rgba8(c, out)
+    }
+}
+
+// The drivers' layout moves (see `Lanes::load_vertices`), shared with the AVX-512 backend,
+// whose entry points enable AVX2 and FMA as well.
+
+#[inline(always)]
+fn from_wide(v: f32x8) -> __m256 {
+    // SAFETY: AVX is available (module invariant); `as_array` is 8 readable f32s.
+    unsafe { _mm256_loadu_ps(v.as_array().as_ptr()) }
+}
+
+#[inline(always)]
+fn to_wide(v: __m256) -> f32x8 {
+    let mut lanes = [0.0f32; 8];
+    // SAFETY: AVX is available (module invariant); `lanes` is 8 writable f32s.
+    unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), v) };
+    f32x8::from(lanes)
+}
+
+/// Eight vertices with vertex i in the low 128-bit half and i + 4 in the high one, so
+/// that in-half 4 x 4 transposes (`unpck*`, which work within halves) finish the job:
+/// 12 shuffles, against 24 plus the row building for the generic 8 x 8 transpose.
+#[inline(always)]
+pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+    let f = v.as_ptr().cast::<f32>();
+    // SAFETY: AVX and AVX2 are available (module invariant). `Vertex` is `repr(C)`, six
+    // f32s, so `v` is 48 f32s from `f`: the 16-byte loads at 6i (i < 8) read floats
+    // 6i..6i+4 and the 8-byte loads at 6i + 4 floats 6i+4..6i+6, all inside `v`. Both
+    // load forms are unaligned.
+    unsafe {
+        // (px, py, pz, nx) of vertices i and i + 4.
+        let head = |i: usize| _mm256_loadu2_m128(f.add(6 * (i + 4)), f.add(6 * i));
+        // (ny, nz, 0, 0) of vertices i and i + 4.
+        let tail = |i: usize| {
+            let low = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * i + 4).cast()));
+            let high = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * (i + 4) + 4).cast()));
+            _mm256_set_m128(high, low)
+        };
+        let (a0, a1, a2, a3) = (head(0), head(1), head(2), head(3));
+        let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(a0, a1));
+        let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(a0, a1));
+        let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(a2, a3));
+        let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(a2, a3));
+        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(0), tail(1)));
+        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(2), tail(3)));
+        [
+            _mm256_unpacklo_pd(t0, t2),
+            _mm256_unpackhi_pd(t0, t2),
+            _mm256_unpacklo_pd(t1, t3),
+            _mm256_unpackhi_pd(t1, t3),
+            _mm256_unpacklo_pd(u0, u1),
+            _mm256_unpackhi_pd(u0, u1),
+        ]
+        .map(|c| to_wide(_mm256_castpd_ps(c)))
+    }
+}
+
+/// The inverse of the vertex transpose's first steps: in-half 4 x 4 transposes give
+/// colors i and i + 4 in one register, and a cross-half permute pairs neighbours.
+#[inline(always)]
+pub(crate) fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+    let f = out.as_mut_ptr().cast::<f32>();
+    // SAFETY: AVX is available (module invariant). `Vec4` is four f32s (16 bytes, no
+    // padding), so `out` is 32 writable f32s from `f` and the four 32-byte unaligned
+    // stores at 0, 8, 16, 24 cover it exactly.
+    unsafe {
+        let [r, g, b, a] = [c.r, c.g, c.b, c.a].map(from_wide);
+        let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(r, g));
+        let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(r, g));
+        let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(b, a));
+        let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(b, a));
+        // Colors (0, 4), (1, 5), (2, 6), (3, 7).
+        let c04 = _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2));
+        let c15 = _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2));
+        let c26 = _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3));
+        let c37 = _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3));
+        _mm256_storeu_ps(f, _mm256_permute2f128_ps::<0x20>(c04, c15));
+        _mm256_storeu_ps(f.add(8), _mm256_permute2f128_ps::<0x20>(c26, c37));
+        _mm256_storeu_ps(f.add(16), _mm256_permute2f128_ps::<0x31>(c04, c15));
+        _mm256_storeu_ps(f.add(24), _mm256_permute2f128_ps::<0x31>(c26, c37));
+    }
+}
+
+/// The portable pack's operations in the same order (`maxps`/`minps` operand order
+/// included, so NaN still becomes 0), on 256-bit registers.
+#[inline(always)]
+pub(crate) fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+    // SAFETY: AVX and AVX2 are available (module invariant), and FMA where used (module
+    // invariant); `out` is 32 writable bytes, stored unaligned.
+    unsafe {
+        let unorm8 = |v: f32x8| {
+            let v = _mm256_min_ps(
+                _mm256_max_ps(from_wide(v), _mm256_setzero_ps()),
+                _mm256_set1_ps(1.0),
+            );
+            // `wide::f32x8::mul_add` fuses only where the build enables FMA.
+            let v = if cfg!(target_feature = "fma") {
+                _mm256_fmadd_ps(v, _mm256_set1_ps(255.0), _mm256_set1_ps(0.5))
+            } else {
+                _mm256_add_ps(_mm256_mul_ps(v, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5))
+            };
+            _mm256_cvttps_epi32(v)
+        };
+        let packed = _mm256_or_si256(
+            _mm256_or_si256(unorm8(c.r), _mm256_slli_epi32::<8>(unorm8(c.g))),
+            _mm256_or_si256(
+                _mm256_slli_epi32::<16>(unorm8(c.b)),
+                _mm256_slli_epi32::<24>(unorm8(c.a)),
+            ),
+        );
+        // x86 is little-endian: lane i's word in memory is its RGBA bytes.
+        _mm256_storeu_si256(out.as_mut_ptr().cast(), packed);
+    }
 }
 
 #[cfg(test)]
@@ -164,6 +292,7 @@ mod tests {
             testing::check_exact_ops::<Avx2>();
             testing::check_estimates::<Avx2>(1.5 / 4096.0, true);
             testing::check_math::<Avx2>();
+            testing::check_layout_moves::<Avx2>();
         }
         // SAFETY: both features were detected above.
         unsafe { run() }

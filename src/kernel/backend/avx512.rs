@@ -21,9 +21,13 @@
 //! that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
+use crate::batch::ColorX8;
+use crate::drivers::Vertex;
+use crate::kernel::backend::avx2;
 use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
+use glam::Vec4;
 use wide::f32x8;
 
 /// Sixteen f32 lanes in one `zmm` register.
@@ -191,6 +195,20 @@ impl Lanes for Avx512 {
         }
         f32x8::from(lanes)
     }
+    // The layout moves are per batch, which 256-bit registers hold: the AVX2 backend's,
+    // valid here because AVX-512F implies AVX2 and FMA (and the entry point enables them).
+    #[inline(always)]
+    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+        avx2::load_vertices(v)
+    }
+    #[inline(always)]
+    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+        avx2::store_vec4s(c, out)
+    }
+    #[inline(always)]
+    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+        avx2::store_rgba8(c, out)
+    }
 }
 
 #[cfg(test)]
@@ -211,6 +229,7 @@ mod tests {
             testing::check_exact_ops::<Avx512>();
             testing::check_estimates::<Avx512>(1.0 / 16384.0, false);
             testing::check_math::<Avx512>();
+            testing::check_layout_moves::<Avx512>();
         }
         // SAFETY: AVX-512F was detected above.
         unsafe { run_f() }

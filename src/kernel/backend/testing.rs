@@ -5,9 +5,12 @@
 //! function, compiles them (and the backend's intrinsics) with its features, as the kernel's
 //! entry points will.
 
+use crate::batch::ColorX8;
+use crate::drivers::Vertex;
 use crate::kernel::lanes::Lanes;
 use crate::kernel::math::{self, Exponent};
 use crate::reference::FACTOR_LIMIT;
+use glam::Vec4;
 use wide::f32x8;
 
 /// xorshift64*: reproducible inputs without a dependency.
@@ -336,4 +339,81 @@ pub(super) fn check_math<L: Lanes>() {
             }
         });
     }
+}
+
+/// The layout moves of `L` (`Lanes::load_vertices`, `store_vec4s`, `store_rgba8`) against
+/// plain scalar code, bit for bit, on edge values, RGBA8 rounding boundaries and random bit
+/// patterns.
+#[inline(always)]
+pub(super) fn check_layout_moves<L: Lanes>() {
+    let mut values = edges();
+    for k in 0..=255 {
+        let boundary = (k as f32 + 0.5) / 255.0;
+        values.extend([boundary, boundary.next_up(), boundary.next_down()]);
+    }
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    values.extend((0..4096).map(|_| rng.float()));
+    let mut next = {
+        let mut i = 0;
+        move || {
+            i += 1;
+            values[(i - 1) % values.len()]
+        }
+    };
+    let same = |a: f32, b: f32| a.to_bits() == b.to_bits();
+    // The portable pack's rule lane by lane: `maxps(x, 0)` is 0 unless x > 0 (so NaN is
+    // 0), `minps(m, 1)` is 1 unless m < 1.
+    let unorm8 = |x: f32| {
+        let m = if x > 0.0 { x } else { 0.0 };
+        let m = if m < 1.0 { m } else { 1.0 };
+        let y = if cfg!(target_feature = "fma") {
+            m.mul_add(255.0, 0.5)
+        } else {
+            m * 255.0 + 0.5
+        };
+        y as u8
+    };
+    for _ in 0..1024 {
+        let v: [Vertex; 8] = core::array::from_fn(|_| Vertex {
+            position: [next(), next(), next()],
+            normal: [next(), next(), next()],
+        });
+        let got = L::load_vertices(&v);
+        for (i, v) in v.iter().enumerate() {
+            let want = [v.position, v.normal].concat();
+            for (k, (&want, got)) in want.iter().zip(&got).enumerate() {
+                let got = got.as_array()[i];
+                assert!(
+                    same(got, want),
+                    "load_vertices: component {k} lane {i}: {got:?} for {want:?}"
+                );
+            }
+        }
+
+        let c = ColorX8 {
+            r: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+            g: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+            b: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+            a: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+        };
+        let mut vec4s = [Vec4::splat(-7.0); 8];
+        L::store_vec4s(&c, &mut vec4s);
+        let mut bytes = [[7u8; 4]; 8];
+        L::store_rgba8(&c, &mut bytes);
+        for i in 0..8 {
+            let want = c.lane(i);
+            let got = vec4s[i];
+            let exact = (0..4).all(|k| same(got[k], want[k]));
+            assert!(exact, "store_vec4s: lane {i}: {got:?} for {want:?}");
+            let want = want.to_array().map(unorm8);
+            assert_eq!(bytes[i], want, "store_rgba8: lane {i} of {:?}", c.lane(i));
+        }
+    }
+}
+
+/// The portable backend's layout moves (the `wide` code) against the scalar code.
+#[test]
+fn portable_layout_moves_match_scalar() {
+    check_layout_moves::<f32x8>();
+    check_layout_moves::<crate::kernel::lanes::Pair<f32x8>>();
 }
