@@ -11,11 +11,13 @@
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use crate::kernel::Emit;
 use crate::kernel::backend::{LaneTask, MAX_GROUP_BATCHES};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
 use crate::shader::Shader;
 use core::fmt;
+use core::marker::PhantomData;
 use glam::{Vec3, Vec4};
 use wide::f32x8;
 
@@ -441,7 +443,7 @@ impl ColorTarget for [Vec4] {
 
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        store_lanes(self, start, count, c, f32x8::store_vec4s);
+        store_lanes::<f32x8, _>(self, start, count, c);
     }
 
     #[inline(always)]
@@ -450,24 +452,39 @@ impl ColorTarget for [Vec4] {
     }
 }
 
-/// Stores lanes `0 .. count` of `c` at `s[start ..]` with `store`, which writes all 8: in
-/// place when they fit, else through a buffer.
+/// An element of a built-in target, which `L` stores 8 at a time. A trait rather than a
+/// function argument: a function passed as `impl Fn` is called through a shim compiled
+/// without the backend's target features, where its intrinsics stay out-of-line calls.
+trait StoreLanes: Copy + Default {
+    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [Self; LANES]);
+}
+
+impl StoreLanes for Vec4 {
+    #[inline(always)]
+    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [Vec4; LANES]) {
+        L::store_vec4s(c, out);
+    }
+}
+
+impl StoreLanes for [u8; 4] {
+    #[inline(always)]
+    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [[u8; 4]; LANES]) {
+        L::store_rgba8(c, out);
+    }
+}
+
+/// Stores lanes `0 .. count` of `c` at `s[start ..]` with `L`'s code, which writes all 8:
+/// in place when they fit, else through a buffer.
 #[inline(always)]
-fn store_lanes<T: Copy + Default>(
-    s: &mut [T],
-    start: usize,
-    count: usize,
-    c: &ColorX8,
-    store: impl Fn(&ColorX8, &mut [T; LANES]),
-) {
+fn store_lanes<L: Lanes, T: StoreLanes>(s: &mut [T], start: usize, count: usize, c: &ColorX8) {
     if count == LANES {
-        store(
+        T::store_lanes::<L>(
             c,
             (&mut s[start..start + LANES]).try_into().expect("8 lanes"),
         );
     } else {
         let mut lanes = [T::default(); LANES];
-        store(c, &mut lanes);
+        T::store_lanes::<L>(c, &mut lanes);
         s[start..start + count].copy_from_slice(&lanes[..count]);
     }
 }
@@ -487,7 +504,7 @@ impl ColorTarget for [[u8; 4]] {
     /// then round to nearest (`floor(c * 255 + 0.5)`).
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        store_lanes(self, start, count, c, f32x8::store_rgba8);
+        store_lanes::<f32x8, _>(self, start, count, c);
     }
 
     #[inline(always)]
@@ -606,9 +623,13 @@ impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
             for (k, b) in batches[..G::BATCHES].iter_mut().enumerate() {
                 *b = load::<U, P>(points, start + k * LANES, LANES);
             }
-            prepared.shade_group::<G>(&batches[..G::BATCHES], |k, c| {
-                store::<U, O>(out, start + k * LANES, LANES, &c)
-            });
+            let emit = StoreGroup::<O, U> {
+                out: &mut *out,
+                start,
+                counts: [LANES; MAX_GROUP_BATCHES],
+                lanes: PhantomData,
+            };
+            prepared.shade_group::<G>(&batches[..G::BATCHES], emit);
             start += G::BATCHES * LANES;
         }
         while start < n {
@@ -621,12 +642,33 @@ impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
                     batches[k] = load::<U, P>(points, first, counts[k]);
                 }
             }
-            prepared.shade_group::<U>(&batches[..U::BATCHES], |k, c| {
-                if counts[k] > 0 {
-                    store::<U, O>(out, start + k * LANES, counts[k], &c);
-                }
-            });
+            let emit = StoreGroup::<O, U> {
+                out: &mut *out,
+                start,
+                counts,
+                lanes: PhantomData,
+            };
+            prepared.shade_group::<U>(&batches[..U::BATCHES], emit);
             start += U::BATCHES * LANES;
+        }
+    }
+}
+
+/// Stores the batches of a group from `start`, `counts[k]` lanes of batch k, with `L`'s
+/// moves for built-in targets.
+struct StoreGroup<'a, O: ?Sized, L> {
+    out: &'a mut O,
+    start: usize,
+    counts: [usize; MAX_GROUP_BATCHES],
+    lanes: PhantomData<L>,
+}
+
+impl<O: Output + ?Sized, L: Lanes> Emit for StoreGroup<'_, O, L> {
+    #[inline(always)]
+    fn emit(&mut self, k: usize, colors: BatchColors) {
+        let count = self.counts[k];
+        if count > 0 {
+            store::<L, O>(self.out, self.start + k * LANES, count, &colors);
         }
     }
 }
@@ -646,8 +688,8 @@ fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usiz
 #[inline(always)]
 fn store<L: Lanes, O: Output + ?Sized>(out: &mut O, start: usize, count: usize, c: &BatchColors) {
     match out.builtin() {
-        BuiltinTarget::Vec4s(s) => store_lanes(s, start, count, &c.front.color, L::store_vec4s),
-        BuiltinTarget::Rgba8(s) => store_lanes(s, start, count, &c.front.color, L::store_rgba8),
+        BuiltinTarget::Vec4s(s) => store_lanes::<L, _>(s, start, count, &c.front.color),
+        BuiltinTarget::Rgba8(s) => store_lanes::<L, _>(s, start, count, &c.front.color),
         BuiltinTarget::None => out.store(start, count, c),
     }
 }

@@ -134,6 +134,21 @@ impl<L: Lanes> Points<L> {
     }
 }
 
+/// What receives the colors of each batch of a group from `shade_group`. Drivers implement
+/// it on a struct rather than passing a closure: a closure does not inherit the backend's
+/// target features, so intrinsics it calls would stay out-of-line calls.
+pub(crate) trait Emit {
+    /// Takes batch `k`'s colors.
+    fn emit(&mut self, k: usize, colors: BatchColors);
+}
+
+impl<F: FnMut(usize, BatchColors)> Emit for F {
+    #[inline(always)]
+    fn emit(&mut self, k: usize, colors: BatchColors) {
+        self(k, colors)
+    }
+}
+
 /// One light's terms for one face, in lanes.
 pub(crate) struct LightLanes<L> {
     pub attenuation: L,
@@ -660,11 +675,7 @@ impl Prepared {
     /// bit-for-bit what the backend's smallest unit gives the batch alone. Inlined into
     /// each driver, so the colors an output does not read are never stored.
     #[inline(always)]
-    pub(crate) fn shade_group<L: Lanes>(
-        &self,
-        batches: &[PointBatch],
-        mut emit: impl FnMut(usize, BatchColors),
-    ) {
+    pub(crate) fn shade_group<L: Lanes>(&self, batches: &[PointBatch], mut emit: impl Emit) {
         let p = Points::<L>::from_batches(batches);
         let [front, back] = match (self.two_sided, self.color_material) {
             (true, true) => self.accumulate::<_, 2, true>(&p),
@@ -674,7 +685,7 @@ impl Prepared {
         };
         let two_sided = self.two_sided;
         for k in 0..L::BATCHES {
-            emit(
+            emit.emit(
                 k,
                 BatchColors {
                     front: front.batch(k),

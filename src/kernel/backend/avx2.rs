@@ -164,7 +164,8 @@ impl Lanes for Avx2 {
 }
 
 // The drivers' layout moves (see `Lanes::load_vertices`), shared with the AVX-512 backend,
-// whose entry points enable AVX2 and FMA as well.
+// whose entry points enable AVX2 and FMA as well. No closures: a closure does not inherit
+// its caller's target features, so its intrinsics would stay out-of-line calls.
 
 #[inline(always)]
 fn from_wide(v: f32x8) -> __m256 {
@@ -191,30 +192,49 @@ pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
     // 6i..6i+4 and the 8-byte loads at 6i + 4 floats 6i+4..6i+6, all inside `v`. Both
     // load forms are unaligned.
     unsafe {
-        // (px, py, pz, nx) of vertices i and i + 4.
-        let head = |i: usize| _mm256_loadu2_m128(f.add(6 * (i + 4)), f.add(6 * i));
-        // (ny, nz, 0, 0) of vertices i and i + 4.
-        let tail = |i: usize| {
-            let low = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * i + 4).cast()));
-            let high = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * (i + 4) + 4).cast()));
-            _mm256_set_m128(high, low)
-        };
-        let (a0, a1, a2, a3) = (head(0), head(1), head(2), head(3));
+        let (a0, a1, a2, a3) = (head(f, 0), head(f, 1), head(f, 2), head(f, 3));
         let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(a0, a1));
         let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(a0, a1));
         let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(a2, a3));
         let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(a2, a3));
-        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(0), tail(1)));
-        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(2), tail(3)));
+        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 0), tail(f, 1)));
+        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 2), tail(f, 3)));
         [
-            _mm256_unpacklo_pd(t0, t2),
-            _mm256_unpackhi_pd(t0, t2),
-            _mm256_unpacklo_pd(t1, t3),
-            _mm256_unpackhi_pd(t1, t3),
-            _mm256_unpacklo_pd(u0, u1),
-            _mm256_unpackhi_pd(u0, u1),
+            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2))),
+            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2))),
+            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3))),
+            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3))),
+            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1))),
+            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1))),
         ]
-        .map(|c| to_wide(_mm256_castpd_ps(c)))
+    }
+}
+
+/// (px, py, pz, nx) of vertices i and i + 4, from the vertices' floats at `f`.
+///
+/// # Safety
+///
+/// AVX is available (module invariant) and floats `6i .. 6i + 4` and `6(i + 4) .. 6(i + 4)
+/// + 4` from `f` are readable.
+#[inline(always)]
+unsafe fn head(f: *const f32, i: usize) -> __m256 {
+    // SAFETY: the caller's guarantee.
+    unsafe { _mm256_loadu2_m128(f.add(6 * (i + 4)), f.add(6 * i)) }
+}
+
+/// (ny, nz, 0, 0) of vertices i and i + 4, from the vertices' floats at `f`.
+///
+/// # Safety
+///
+/// AVX is available (module invariant) and floats `6i + 4 .. 6i + 6` and `6(i + 4) + 4 ..
+/// 6(i + 4) + 6` from `f` are readable.
+#[inline(always)]
+unsafe fn tail(f: *const f32, i: usize) -> __m256 {
+    // SAFETY: the caller's guarantee; `_mm_loadu_si64` is an unaligned 8-byte load.
+    unsafe {
+        let low = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * i + 4).cast()));
+        let high = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * (i + 4) + 4).cast()));
+        _mm256_set_m128(high, low)
     }
 }
 
@@ -227,7 +247,12 @@ pub(crate) fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
     // padding), so `out` is 32 writable f32s from `f` and the four 32-byte unaligned
     // stores at 0, 8, 16, 24 cover it exactly.
     unsafe {
-        let [r, g, b, a] = [c.r, c.g, c.b, c.a].map(from_wide);
+        let (r, g, b, a) = (
+            from_wide(c.r),
+            from_wide(c.g),
+            from_wide(c.b),
+            from_wide(c.a),
+        );
         let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(r, g));
         let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(r, g));
         let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(b, a));
@@ -251,19 +276,6 @@ pub(crate) fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
     // SAFETY: AVX and AVX2 are available (module invariant), and FMA where used (module
     // invariant); `out` is 32 writable bytes, stored unaligned.
     unsafe {
-        let unorm8 = |v: f32x8| {
-            let v = _mm256_min_ps(
-                _mm256_max_ps(from_wide(v), _mm256_setzero_ps()),
-                _mm256_set1_ps(1.0),
-            );
-            // `wide::f32x8::mul_add` fuses only where the build enables FMA.
-            let v = if cfg!(target_feature = "fma") {
-                _mm256_fmadd_ps(v, _mm256_set1_ps(255.0), _mm256_set1_ps(0.5))
-            } else {
-                _mm256_add_ps(_mm256_mul_ps(v, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5))
-            };
-            _mm256_cvttps_epi32(v)
-        };
         let packed = _mm256_or_si256(
             _mm256_or_si256(unorm8(c.r), _mm256_slli_epi32::<8>(unorm8(c.g))),
             _mm256_or_si256(
@@ -273,6 +285,25 @@ pub(crate) fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
         );
         // x86 is little-endian: lane i's word in memory is its RGBA bytes.
         _mm256_storeu_si256(out.as_mut_ptr().cast(), packed);
+    }
+}
+
+/// One channel of `store_rgba8`, in [0, 255] as 32-bit integers.
+#[inline(always)]
+fn unorm8(v: f32x8) -> __m256i {
+    // SAFETY: AVX is available, and FMA where used (module invariant).
+    unsafe {
+        let v = _mm256_min_ps(
+            _mm256_max_ps(from_wide(v), _mm256_setzero_ps()),
+            _mm256_set1_ps(1.0),
+        );
+        // `wide::f32x8::mul_add` fuses only where the build enables FMA.
+        let v = if cfg!(target_feature = "fma") {
+            _mm256_fmadd_ps(v, _mm256_set1_ps(255.0), _mm256_set1_ps(0.5))
+        } else {
+            _mm256_add_ps(_mm256_mul_ps(v, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5))
+        };
+        _mm256_cvttps_epi32(v)
     }
 }
 
