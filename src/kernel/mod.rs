@@ -384,8 +384,9 @@ fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     (v.scale(inv), len2, inv)
 }
 
-/// [`normalize_or_zero`] on a public lane vector: the kernel's `GL_NORMALIZE`, bit for bit,
-/// for the front end's eye-space normal output.
+/// [`normalize_or_zero`] on a public lane vector, for the front end's eye-space normal
+/// output: the portable backend's `GL_NORMALIZE` bit for bit (the AVX-512 backend's
+/// 14-bit estimate may differ from it in the last bit).
 #[inline(always)]
 pub(crate) fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
     let (n, _, _) = normalize_or_zero(V3 {
