@@ -103,6 +103,7 @@ impl Prepared {
     /// AVX-512 backend, from the light kinds (fitted to the benchmark scenarios: 3.5 ns for
     /// one directional light, 5.5 for eight, 14 for eight spotlights). It sizes parallel
     /// tasks, nothing else.
+    #[cfg(feature = "rayon")]
     pub(crate) fn estimated_ns_per_point(&self) -> f32 {
         let lights: f32 = self
             .lights
