@@ -11,13 +11,12 @@
 //! out of bounds. Mismatched lengths are a [`ShadeError`], never a panic.
 
 use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
-use crate::kernel::Emit;
 use crate::kernel::backend::{LaneTask, MAX_GROUP_BATCHES};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
+use crate::kernel::{Emit, GroupColors, Points};
 use crate::shader::Shader;
 use core::fmt;
-use core::marker::PhantomData;
 use glam::{Vec3, Vec4};
 use wide::f32x8;
 
@@ -150,7 +149,7 @@ fn gather<T: Copy>(s: &[T], start: usize, count: usize, pad: T) -> [T; LANES] {
 /// Loads 8 floats from `s[start..]`, padding with `pad` past `count`.
 #[inline(always)]
 fn load_f32(s: &[f32], start: usize, count: usize, pad: f32) -> f32x8 {
-    f32x8::new(gather(s, start, count, pad))
+    f32x8::from(gather(s, start, count, pad))
 }
 
 /// Structure-of-arrays points: one slice per coordinate, optional per-point colors.
@@ -254,7 +253,19 @@ impl PointSource for [Vertex] {
 
     #[inline(always)]
     fn load(&self, start: usize, count: usize) -> PointBatch {
-        load_vertices::<f32x8>(self, start, count)
+        let [px, py, pz, nx, ny, nz] = load_vertices::<f32x8>(self, start, count);
+        PointBatch::new(
+            Vec3x8 {
+                x: px,
+                y: py,
+                z: pz,
+            },
+            Vec3x8 {
+                x: nx,
+                y: ny,
+                z: nz,
+            },
+        )
     }
 
     #[inline(always)]
@@ -263,30 +274,24 @@ impl PointSource for [Vertex] {
     }
 }
 
-/// Vertices `start .. start + count` as a batch, moved by `L`'s code.
+/// The padding vertex.
+const PAD_VERTEX: Vertex = Vertex {
+    position: PAD_POSITION.to_array(),
+    normal: PAD_NORMAL.to_array(),
+};
+
+/// Vertices `start .. start + count` (`count` at most `L`'s width) as components in
+/// lanes of `L`, moved by `L`'s code; lanes from `count` on are padding.
 #[inline(always)]
-fn load_vertices<L: Lanes>(s: &[Vertex], start: usize, count: usize) -> PointBatch {
-    let [px, py, pz, nx, ny, nz] = if count == LANES {
-        L::load_vertices(s[start..start + LANES].try_into().expect("8 lanes"))
+fn load_vertices<L: Lanes>(s: &[Vertex], start: usize, count: usize) -> [L; 6] {
+    let width = L::BATCHES * LANES;
+    if count == width {
+        L::load_vertices(&s[start..start + width])
     } else {
-        let pad = Vertex {
-            position: PAD_POSITION.to_array(),
-            normal: PAD_NORMAL.to_array(),
-        };
-        L::load_vertices(&gather(s, start, count, pad))
-    };
-    PointBatch::new(
-        Vec3x8 {
-            x: px,
-            y: py,
-            z: pz,
-        },
-        Vec3x8 {
-            x: nx,
-            y: ny,
-            z: nz,
-        },
-    )
+        let mut padded = [PAD_VERTEX; MAX_GROUP_BATCHES * LANES];
+        padded[..count].copy_from_slice(&s[start..start + count]);
+        L::load_vertices(&padded[..width])
+    }
 }
 
 /// Which of a batch's colors an output receives.
@@ -443,7 +448,7 @@ impl ColorTarget for [Vec4] {
 
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        store_lanes::<f32x8, _>(self, start, count, c);
+        store_lanes::<f32x8, _>(self, start, count, [c.r, c.g, c.b, c.a]);
     }
 
     #[inline(always)]
@@ -452,39 +457,38 @@ impl ColorTarget for [Vec4] {
     }
 }
 
-/// An element of a built-in target, which `L` stores 8 at a time. A trait rather than a
-/// function argument: a function passed as `impl Fn` is called through a shim compiled
-/// without the backend's target features, where its intrinsics stay out-of-line calls.
+/// An element of a built-in target, which `L` stores a whole value at a time. A trait
+/// rather than a function argument: a function passed as `impl Fn` is called through a
+/// shim compiled without the backend's target features, where its intrinsics stay
+/// out-of-line calls.
 trait StoreLanes: Copy + Default {
-    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [Self; LANES]);
+    fn store_lanes<L: Lanes>(c: [L; 4], out: &mut [Self]);
 }
 
 impl StoreLanes for Vec4 {
     #[inline(always)]
-    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [Vec4; LANES]) {
+    fn store_lanes<L: Lanes>(c: [L; 4], out: &mut [Vec4]) {
         L::store_vec4s(c, out);
     }
 }
 
 impl StoreLanes for [u8; 4] {
     #[inline(always)]
-    fn store_lanes<L: Lanes>(c: &ColorX8, out: &mut [[u8; 4]; LANES]) {
+    fn store_lanes<L: Lanes>(c: [L; 4], out: &mut [[u8; 4]]) {
         L::store_rgba8(c, out);
     }
 }
 
-/// Stores lanes `0 .. count` of `c` at `s[start ..]` with `L`'s code, which writes all 8:
-/// in place when they fit, else through a buffer.
+/// Stores lanes `0 .. count` of the color `c` at `s[start ..]` with `L`'s code, which
+/// writes all of `L`'s lanes: in place when they fit, else through a buffer.
 #[inline(always)]
-fn store_lanes<L: Lanes, T: StoreLanes>(s: &mut [T], start: usize, count: usize, c: &ColorX8) {
-    if count == LANES {
-        T::store_lanes::<L>(
-            c,
-            (&mut s[start..start + LANES]).try_into().expect("8 lanes"),
-        );
+fn store_lanes<L: Lanes, T: StoreLanes>(s: &mut [T], start: usize, count: usize, c: [L; 4]) {
+    let width = L::BATCHES * LANES;
+    if count == width {
+        T::store_lanes::<L>(c, &mut s[start..start + width]);
     } else {
-        let mut lanes = [T::default(); LANES];
-        T::store_lanes::<L>(c, &mut lanes);
+        let mut lanes = [T::default(); MAX_GROUP_BATCHES * LANES];
+        T::store_lanes::<L>(c, &mut lanes[..width]);
         s[start..start + count].copy_from_slice(&lanes[..count]);
     }
 }
@@ -504,7 +508,7 @@ impl ColorTarget for [[u8; 4]] {
     /// then round to nearest (`floor(c * 255 + 0.5)`).
     #[inline(always)]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
-        store_lanes::<f32x8, _>(self, start, count, c);
+        store_lanes::<f32x8, _>(self, start, count, [c.r, c.g, c.b, c.a]);
     }
 
     #[inline(always)]
@@ -618,79 +622,75 @@ impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
         let mut start = 0;
         // Full groups: bit-for-bit the same colors as one unit at a time, with independent
         // work for the core to overlap.
-        while n - start >= G::BATCHES * LANES {
-            let mut batches = [PointBatch::default(); MAX_GROUP_BATCHES];
-            for (k, b) in batches[..G::BATCHES].iter_mut().enumerate() {
-                *b = load::<U, P>(points, start + k * LANES, LANES);
-            }
-            let emit = StoreGroup::<O, U> {
-                out: &mut *out,
-                start,
-                counts: [LANES; MAX_GROUP_BATCHES],
-                lanes: PhantomData,
-            };
-            prepared.shade_group::<G>(&batches[..G::BATCHES], emit);
-            start += G::BATCHES * LANES;
+        let width = G::BATCHES * LANES;
+        while n - start >= width {
+            let p = load::<G, P>(points, start, width);
+            prepared.shade_group::<G>(
+                &p,
+                StoreGroup::<O> {
+                    out,
+                    start,
+                    count: width,
+                },
+            );
+            start += width;
         }
+        let width = U::BATCHES * LANES;
         while start < n {
-            let mut batches = [pad_batch(); MAX_GROUP_BATCHES];
-            let mut counts = [0; MAX_GROUP_BATCHES];
-            for k in 0..U::BATCHES {
-                let first = start + k * LANES;
-                if first < n {
-                    counts[k] = (n - first).min(LANES);
-                    batches[k] = load::<U, P>(points, first, counts[k]);
-                }
-            }
-            let emit = StoreGroup::<O, U> {
-                out: &mut *out,
-                start,
-                counts,
-                lanes: PhantomData,
-            };
-            prepared.shade_group::<U>(&batches[..U::BATCHES], emit);
-            start += U::BATCHES * LANES;
+            let count = (n - start).min(width);
+            let p = load::<U, P>(points, start, count);
+            prepared.shade_group::<U>(&p, StoreGroup::<O> { out, start, count });
+            start += width;
         }
     }
 }
 
-/// Stores the batches of a group from `start`, `counts[k]` lanes of batch k, with `L`'s
-/// moves for built-in targets.
-struct StoreGroup<'a, O: ?Sized, L> {
+/// Stores the first `count` points of a group from `start`, built-in targets with the
+/// backend's moves.
+struct StoreGroup<'a, O: ?Sized> {
     out: &'a mut O,
     start: usize,
-    counts: [usize; MAX_GROUP_BATCHES],
-    lanes: PhantomData<L>,
+    count: usize,
 }
 
-impl<O: Output + ?Sized, L: Lanes> Emit for StoreGroup<'_, O, L> {
+impl<O: Output + ?Sized> Emit for StoreGroup<'_, O> {
     #[inline(always)]
-    fn emit(&mut self, k: usize, colors: BatchColors) {
-        let count = self.counts[k];
-        if count > 0 {
-            store::<L, O>(self.out, self.start + k * LANES, count, &colors);
+    fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
+        let (start, count) = (self.start, self.count);
+        match self.out.builtin() {
+            BuiltinTarget::Vec4s(s) => store_lanes(s, start, count, colors.front_color()),
+            BuiltinTarget::Rgba8(s) => store_lanes(s, start, count, colors.front_color()),
+            BuiltinTarget::None => {
+                for k in 0..L::BATCHES {
+                    let first = k * LANES;
+                    if first < count {
+                        let c = colors.batch(k);
+                        self.out
+                            .store(start + first, (count - first).min(LANES), &c);
+                    }
+                }
+            }
         }
     }
 }
 
-/// Loads a batch, a built-in layout with `L`'s moves. `builtin` is a constant for a
-/// concrete source, so the match folds away.
+/// Loads the first `count` points of a group from `start` (the rest is padding), a
+/// built-in layout with `L`'s moves. `builtin` is a constant for a concrete source, so
+/// the match folds away.
 #[inline(always)]
-fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usize) -> PointBatch {
+fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usize) -> Points<L> {
     match points.builtin() {
-        BuiltinSource::Vertices(v) => load_vertices::<L>(v, start, count),
-        BuiltinSource::None => points.load(start, count),
-    }
-}
-
-/// Stores a batch's front color sum into a built-in target with `L`'s moves, or the
-/// batch through [`Output::store`].
-#[inline(always)]
-fn store<L: Lanes, O: Output + ?Sized>(out: &mut O, start: usize, count: usize, c: &BatchColors) {
-    match out.builtin() {
-        BuiltinTarget::Vec4s(s) => store_lanes::<L, _>(s, start, count, &c.front.color),
-        BuiltinTarget::Rgba8(s) => store_lanes::<L, _>(s, start, count, &c.front.color),
-        BuiltinTarget::None => out.store(start, count, c),
+        BuiltinSource::Vertices(v) => Points::from_components(load_vertices::<L>(v, start, count)),
+        BuiltinSource::None => {
+            let mut batches = [pad_batch(); MAX_GROUP_BATCHES];
+            for (k, batch) in batches[..L::BATCHES].iter_mut().enumerate() {
+                let first = k * LANES;
+                if first < count {
+                    *batch = points.load(start + first, (count - first).min(LANES));
+                }
+            }
+            Points::from_batches(&batches[..L::BATCHES])
+        }
     }
 }
 

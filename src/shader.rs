@@ -3,6 +3,7 @@
 //! live here; the slice drivers are in [`drivers`](crate::drivers).
 
 use crate::batch::{BatchColors, PointBatch};
+use crate::kernel::Points;
 use crate::kernel::backend::{Backend, BackendError, LaneTask, MAX_GROUP_BATCHES};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
@@ -89,7 +90,8 @@ impl Shader {
                 let mut colors = BatchColors::default();
                 // A unit of several batches shades copies of this one beside it.
                 let batches = [*self.1; MAX_GROUP_BATCHES];
-                self.0.shade_group::<U>(&batches[..U::BATCHES], |k, c| {
+                let points = Points::<U>::from_batches(&batches[..U::BATCHES]);
+                self.0.shade_group::<U>(&points, |k, c| {
                     if k == 0 {
                         colors = c;
                     }

@@ -8,7 +8,6 @@
 //! halves with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color
 //! whether it was shaded in a group or alone.
 
-use crate::batch::ColorX8;
 use crate::drivers::Vertex;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
 use glam::Vec4;
@@ -54,53 +53,27 @@ pub(crate) trait Lanes:
     /// Batch `k` of the value.
     fn batch(self, k: usize) -> f32x8;
 
-    // The drivers' moves between the built-in layouts and batches. They are here, and not
+    // The drivers' moves between the built-in layouts and lanes. They are here, and not
     // in the layouts' trait impls, because `wide` picks its instructions when the crate is
     // compiled: its shuffles are SSE2 in a default build even inside a backend's
     // `#[target_feature]` entry point, while a backend's own code uses its instructions.
-    // Each moves bits only (the RGBA8 pack computes exactly what `wide` computes), so a
-    // point's colors do not depend on the path. The defaults are the `wide` code.
+    // They take and give `Self`, not batches of `f32x8`: in a default build a batch is two
+    // SSE halves, and the round trip through them costs shuffles that, with one light,
+    // are the loop's bottleneck. Each moves bits only (the RGBA8 pack computes exactly
+    // what `wide` computes), so a point's colors do not depend on the path.
 
-    /// Eight vertices as the components (px, py, pz, nx, ny, nz), lane i from `v[i]`.
-    #[inline(always)]
-    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
-        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
-        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
-            let (p, n) = (v.position, v.normal);
-            f32x8::new([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
-        }));
-        [px, py, pz, nx, ny, nz]
-    }
+    /// `8 * BATCHES` vertices as their components (px, py, pz, nx, ny, nz), lane i from
+    /// `v[i]`. Panics unless `v` has exactly `8 * BATCHES` vertices.
+    fn load_vertices(v: &[Vertex]) -> [Self; 6];
 
-    /// Lane i of `c` as `out[i]`.
-    #[inline(always)]
-    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
-        // The upper half of each transposed row is a copy that is never read.
-        let rows = f32x8::transpose([c.r, c.g, c.b, c.a, c.r, c.g, c.b, c.a]);
-        for (out, row) in out.iter_mut().zip(rows) {
-            let row = row.as_array();
-            *out = Vec4::new(row[0], row[1], row[2], row[3]);
-        }
-    }
+    /// Lane i of the color `c` (r, g, b, a) as `out[i]`. Panics unless `out` has exactly
+    /// `8 * BATCHES` elements.
+    fn store_vec4s(c: [Self; 4], out: &mut [Vec4]);
 
-    /// Lane i of `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
+    /// Lane i of the color `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
     /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
-    #[inline(always)]
-    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
-        let unorm8 = |v: f32x8| {
-            v.fast_max(f32x8::ZERO)
-                .fast_min(f32x8::ONE)
-                .mul_add(f32x8::splat(255.0), f32x8::splat(0.5))
-                .fast_trunc_int()
-        };
-        // Each channel is in [0, 255] by the clamp, so the shifts and ors build the
-        // little-endian RGBA word of every point at once.
-        let packed: i32x8 =
-            unorm8(c.r) | (unorm8(c.g) << 8) | (unorm8(c.b) << 16) | (unorm8(c.a) << 24);
-        for (out, word) in out.iter_mut().zip(packed.to_array()) {
-            *out = (word as u32).to_le_bytes();
-        }
-    }
+    /// Panics unless `out` has exactly `8 * BATCHES` elements.
+    fn store_rgba8(c: [Self; 4], out: &mut [[u8; 4]]);
 }
 
 /// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
@@ -189,6 +162,48 @@ impl Lanes for f32x8 {
     fn batch(self, _k: usize) -> f32x8 {
         self
     }
+    /// Eight vertices as the components (px, py, pz, nx, ny, nz), lane i from `v[i]`.
+    #[inline(always)]
+    fn load_vertices(v: &[Vertex]) -> [f32x8; 6] {
+        let v: &[Vertex; 8] = v.try_into().expect("8 vertices");
+        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
+        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
+            let (p, n) = (v.position, v.normal);
+            f32x8::from([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
+        }));
+        [px, py, pz, nx, ny, nz]
+    }
+
+    /// Lane i of `c` as `out[i]`.
+    #[inline(always)]
+    fn store_vec4s([r, g, b, a]: [f32x8; 4], out: &mut [Vec4]) {
+        assert_eq!(out.len(), 8, "8 colors");
+        // The upper half of each transposed row is a copy that is never read.
+        let rows = f32x8::transpose([r, g, b, a, r, g, b, a]);
+        for (out, row) in out.iter_mut().zip(rows) {
+            let row = row.as_array();
+            *out = Vec4::new(row[0], row[1], row[2], row[3]);
+        }
+    }
+
+    /// Lane i of `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
+    /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
+    #[inline(always)]
+    fn store_rgba8([r, g, b, a]: [f32x8; 4], out: &mut [[u8; 4]]) {
+        assert_eq!(out.len(), 8, "8 colors");
+        let unorm8 = |v: f32x8| {
+            v.fast_max(f32x8::ZERO)
+                .fast_min(f32x8::ONE)
+                .mul_add(f32x8::splat(255.0), f32x8::splat(0.5))
+                .fast_trunc_int()
+        };
+        // Each channel is in [0, 255] by the clamp, so the shifts and ors build the
+        // little-endian RGBA word of every point at once.
+        let packed: i32x8 = unorm8(r) | (unorm8(g) << 8) | (unorm8(b) << 16) | (unorm8(a) << 24);
+        for (out, word) in out.iter_mut().zip(packed.to_array()) {
+            *out = (word as u32).to_le_bytes();
+        }
+    }
 }
 
 /// Two groups of batches processed side by side (see the module docs): `Pair<f32x8>` is
@@ -273,15 +288,31 @@ impl<L: Lanes> Lanes for Pair<L> {
         }
     }
     #[inline(always)]
-    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
-        L::load_vertices(v)
+    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
+        let (low, high) = v.split_at(8 * L::BATCHES);
+        let (low, high) = (L::load_vertices(low), L::load_vertices(high));
+        // Written out: a closure does not inherit the backend's target features.
+        let [a, b, c, d, e, f] = low;
+        let [g, h, i, j, k, l] = high;
+        [
+            Pair(a, g),
+            Pair(b, h),
+            Pair(c, i),
+            Pair(d, j),
+            Pair(e, k),
+            Pair(f, l),
+        ]
     }
     #[inline(always)]
-    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
-        L::store_vec4s(c, out)
+    fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
+        let (low, high) = out.split_at_mut(8 * L::BATCHES);
+        L::store_vec4s([r.0, g.0, b.0, a.0], low);
+        L::store_vec4s([r.1, g.1, b.1, a.1], high);
     }
     #[inline(always)]
-    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
-        L::store_rgba8(c, out)
+    fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
+        let (low, high) = out.split_at_mut(8 * L::BATCHES);
+        L::store_rgba8([r.0, g.0, b.0, a.0], low);
+        L::store_rgba8([r.1, g.1, b.1, a.1], high);
     }
 }

@@ -105,9 +105,30 @@ pub(crate) struct Points<L> {
 }
 
 impl<L: Lanes> Points<L> {
+    /// Points from their components (px, py, pz, nx, ny, nz), with the default current
+    /// color, as [`PointBatch::new`] gives them.
+    #[inline(always)]
+    pub(crate) fn from_components([px, py, pz, nx, ny, nz]: [L; 6]) -> Self {
+        let color = crate::reference::DEFAULT_COLOR;
+        Self {
+            position: V3 {
+                x: px,
+                y: py,
+                z: pz,
+            },
+            normal: V3 {
+                x: nx,
+                y: ny,
+                z: nz,
+            },
+            rgb: V3::splat(color.truncate()),
+            alpha: L::splat(color.w),
+        }
+    }
+
     /// The points of `L::BATCHES` batches (`batches.len()` must be `L::BATCHES`).
     #[inline(always)]
-    fn from_batches(batches: &[PointBatch]) -> Self {
+    pub(crate) fn from_batches(batches: &[PointBatch]) -> Self {
         debug_assert_eq!(batches.len(), L::BATCHES);
         #[inline(always)]
         fn lanes<L: Lanes>(b: &[PointBatch], f: impl Fn(&PointBatch) -> f32x8) -> L {
@@ -134,18 +155,50 @@ impl<L: Lanes> Points<L> {
     }
 }
 
-/// What receives the colors of each batch of a group from `shade_group`. Drivers implement
-/// it on a struct rather than passing a closure: a closure does not inherit the backend's
-/// target features, so intrinsics it calls would stay out-of-line calls.
+/// What receives a group's colors from `shade_group`. Drivers implement it on a struct
+/// rather than passing a closure: a closure does not inherit the backend's target
+/// features, so intrinsics it calls would stay out-of-line calls.
 pub(crate) trait Emit {
-    /// Takes batch `k`'s colors.
-    fn emit(&mut self, k: usize, colors: BatchColors);
+    /// Takes the group's colors.
+    fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>);
 }
 
+/// A closure takes the colors batch by batch: `(k, batch k's colors)`.
 impl<F: FnMut(usize, BatchColors)> Emit for F {
     #[inline(always)]
-    fn emit(&mut self, k: usize, colors: BatchColors) {
-        self(k, colors)
+    fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
+        for k in 0..L::BATCHES {
+            self(k, colors.batch(k));
+        }
+    }
+}
+
+/// The colors of a group of points, in lanes.
+pub(crate) struct GroupColors<L> {
+    front: FaceOut<L>,
+    back: FaceOut<L>,
+    two_sided: bool,
+}
+
+impl<L: Lanes> GroupColors<L> {
+    /// The front color sum (r, g, b, a): what a single-target output stores.
+    #[inline(always)]
+    pub(crate) fn front_color(&self) -> [L; 4] {
+        let (rgb, a) = self.front.color;
+        [rgb.x, rgb.y, rgb.z, a]
+    }
+
+    /// Batch `k`'s colors, the back face's zero unless lighting is two-sided.
+    #[inline(always)]
+    pub(crate) fn batch(&self, k: usize) -> BatchColors {
+        BatchColors {
+            front: self.front.batch(k),
+            back: if self.two_sided {
+                self.back.batch(k)
+            } else {
+                FaceColorsX8::default()
+            },
+        }
     }
 }
 
@@ -671,33 +724,23 @@ impl Prepared {
         ]
     }
 
-    /// Lights `L::BATCHES` batches in one pass of the kernel, interleaving their dependency
-    /// chains (see `kernel::lanes`), and hands batch k's colors to `emit(k, colors)`; each is
-    /// bit-for-bit what the backend's smallest unit gives the batch alone. Inlined into
-    /// each driver, so the colors an output does not read are never stored.
+    /// Lights a group of points (`L::BATCHES` batches) in one pass of the kernel,
+    /// interleaving their dependency chains (see `kernel::lanes`), and hands the colors to
+    /// `emit`; each batch gets bit-for-bit what the backend's smallest unit gives it alone.
+    /// Inlined into each driver, so the colors an output does not read are never stored.
     #[inline(always)]
-    pub(crate) fn shade_group<L: Lanes>(&self, batches: &[PointBatch], mut emit: impl Emit) {
-        let p = Points::<L>::from_batches(batches);
+    pub(crate) fn shade_group<L: Lanes>(&self, p: &Points<L>, mut emit: impl Emit) {
         let [front, back] = match (self.two_sided, self.color_material) {
-            (true, true) => self.accumulate::<_, 2, true>(&p),
-            (true, false) => self.accumulate::<_, 2, false>(&p),
-            (false, true) => self.accumulate::<_, 1, true>(&p),
-            (false, false) => self.accumulate::<_, 1, false>(&p),
+            (true, true) => self.accumulate::<_, 2, true>(p),
+            (true, false) => self.accumulate::<_, 2, false>(p),
+            (false, true) => self.accumulate::<_, 1, true>(p),
+            (false, false) => self.accumulate::<_, 1, false>(p),
         };
-        let two_sided = self.two_sided;
-        for k in 0..L::BATCHES {
-            emit.emit(
-                k,
-                BatchColors {
-                    front: front.batch(k),
-                    back: if two_sided {
-                        back.batch(k)
-                    } else {
-                        FaceColorsX8::default()
-                    },
-                },
-            );
-        }
+        emit.emit(&GroupColors {
+            front,
+            back,
+            two_sided: self.two_sided,
+        });
     }
 
     /// The per-term breakdown of one batch, lane by lane, computed by the same kernel code

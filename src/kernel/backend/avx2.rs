@@ -14,7 +14,6 @@
 //! so that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
-use crate::batch::ColorX8;
 use crate::drivers::Vertex;
 use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
@@ -150,16 +149,19 @@ impl Lanes for Avx2 {
         f32x8::from(lanes)
     }
     #[inline(always)]
-    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
-        load_vertices(v)
+    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
+        let [a, b, c, d, e, f] = load_vertices(v.try_into().expect("8 vertices"));
+        [Avx2(a), Avx2(b), Avx2(c), Avx2(d), Avx2(e), Avx2(f)]
     }
     #[inline(always)]
-    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
-        store_vec4s(c, out)
+    fn store_vec4s(c: [Self; 4], out: &mut [Vec4]) {
+        let [r, g, b, a] = c;
+        store_vec4s([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
     }
     #[inline(always)]
-    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
-        store_rgba8(c, out)
+    fn store_rgba8(c: [Self; 4], out: &mut [[u8; 4]]) {
+        let [r, g, b, a] = c;
+        store_rgba8([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
     }
 }
 
@@ -167,25 +169,11 @@ impl Lanes for Avx2 {
 // whose entry points enable AVX2 and FMA as well. No closures: a closure does not inherit
 // its caller's target features, so its intrinsics would stay out-of-line calls.
 
-#[inline(always)]
-fn from_wide(v: f32x8) -> __m256 {
-    // SAFETY: AVX is available (module invariant); `as_array` is 8 readable f32s.
-    unsafe { _mm256_loadu_ps(v.as_array().as_ptr()) }
-}
-
-#[inline(always)]
-fn to_wide(v: __m256) -> f32x8 {
-    let mut lanes = [0.0f32; 8];
-    // SAFETY: AVX is available (module invariant); `lanes` is 8 writable f32s.
-    unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), v) };
-    f32x8::from(lanes)
-}
-
 /// Eight vertices with vertex i in the low 128-bit half and i + 4 in the high one, so
 /// that in-half 4 x 4 transposes (`unpck*`, which work within halves) finish the job:
 /// 12 shuffles, against 24 plus the row building for the generic 8 x 8 transpose.
 #[inline(always)]
-pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
+pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [__m256; 6] {
     let f = v.as_ptr().cast::<f32>();
     // SAFETY: AVX and AVX2 are available (module invariant). `Vertex` is `repr(C)`, six
     // f32s, so `v` is 48 f32s from `f`: the 16-byte loads at 6i (i < 8) read floats
@@ -200,12 +188,12 @@ pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
         let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 0), tail(f, 1)));
         let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 2), tail(f, 3)));
         [
-            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2))),
-            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2))),
-            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3))),
-            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3))),
-            to_wide(_mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1))),
-            to_wide(_mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1))),
+            _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)),
+            _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)),
+            _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1)),
         ]
     }
 }
@@ -241,18 +229,12 @@ unsafe fn tail(f: *const f32, i: usize) -> __m256 {
 /// The inverse of the vertex transpose's first steps: in-half 4 x 4 transposes give
 /// colors i and i + 4 in one register, and a cross-half permute pairs neighbours.
 #[inline(always)]
-pub(crate) fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
+pub(crate) fn store_vec4s([r, g, b, a]: [__m256; 4], out: &mut [Vec4; 8]) {
     let f = out.as_mut_ptr().cast::<f32>();
     // SAFETY: AVX is available (module invariant). `Vec4` is four f32s (16 bytes, no
     // padding), so `out` is 32 writable f32s from `f` and the four 32-byte unaligned
     // stores at 0, 8, 16, 24 cover it exactly.
     unsafe {
-        let (r, g, b, a) = (
-            from_wide(c.r),
-            from_wide(c.g),
-            from_wide(c.b),
-            from_wide(c.a),
-        );
         let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(r, g));
         let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(r, g));
         let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(b, a));
@@ -272,15 +254,15 @@ pub(crate) fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
 /// The portable pack's operations in the same order (`maxps`/`minps` operand order
 /// included, so NaN still becomes 0), on 256-bit registers.
 #[inline(always)]
-pub(crate) fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
+pub(crate) fn store_rgba8([r, g, b, a]: [__m256; 4], out: &mut [[u8; 4]; 8]) {
     // SAFETY: AVX and AVX2 are available (module invariant), and FMA where used (module
     // invariant); `out` is 32 writable bytes, stored unaligned.
     unsafe {
         let packed = _mm256_or_si256(
-            _mm256_or_si256(unorm8(c.r), _mm256_slli_epi32::<8>(unorm8(c.g))),
+            _mm256_or_si256(unorm8(r), _mm256_slli_epi32::<8>(unorm8(g))),
             _mm256_or_si256(
-                _mm256_slli_epi32::<16>(unorm8(c.b)),
-                _mm256_slli_epi32::<24>(unorm8(c.a)),
+                _mm256_slli_epi32::<16>(unorm8(b)),
+                _mm256_slli_epi32::<24>(unorm8(a)),
             ),
         );
         // x86 is little-endian: lane i's word in memory is its RGBA bytes.
@@ -290,13 +272,10 @@ pub(crate) fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
 
 /// One channel of `store_rgba8`, in [0, 255] as 32-bit integers.
 #[inline(always)]
-fn unorm8(v: f32x8) -> __m256i {
+fn unorm8(v: __m256) -> __m256i {
     // SAFETY: AVX is available, and FMA where used (module invariant).
     unsafe {
-        let v = _mm256_min_ps(
-            _mm256_max_ps(from_wide(v), _mm256_setzero_ps()),
-            _mm256_set1_ps(1.0),
-        );
+        let v = _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
         // `wide::f32x8::mul_add` fuses only where the build enables FMA.
         let v = if cfg!(target_feature = "fma") {
             _mm256_fmadd_ps(v, _mm256_set1_ps(255.0), _mm256_set1_ps(0.5))

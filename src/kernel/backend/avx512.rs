@@ -21,7 +21,6 @@
 //! that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
-use crate::batch::ColorX8;
 use crate::drivers::Vertex;
 use crate::kernel::backend::avx2;
 use crate::kernel::lanes::Lanes;
@@ -172,42 +171,78 @@ impl Lanes for Avx512 {
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         let (low, high) = (get(0).to_array(), get(1).to_array());
         // SAFETY: AVX-512F is available (module invariant); `low` and `high` are 8 readable
-        // f32s each. The 64-bit-lane insert is F (the 32-bit-lane one is DQ) and moves the
-        // same 256 bits.
-        Avx512(unsafe {
-            let low = _mm512_castps256_ps512(_mm256_loadu_ps(low.as_ptr()));
-            let high = _mm256_castps_pd(_mm256_loadu_ps(high.as_ptr()));
-            _mm512_castpd_ps(_mm512_insertf64x4::<1>(_mm512_castps_pd(low), high))
-        })
+        // f32s each.
+        unsafe {
+            join(
+                _mm256_loadu_ps(low.as_ptr()),
+                _mm256_loadu_ps(high.as_ptr()),
+            )
+        }
     }
     #[inline(always)]
     fn batch(self, k: usize) -> f32x8 {
         debug_assert!(k < 2);
+        let (low, high) = split(self);
         let mut lanes = [0.0f32; 8];
         // SAFETY: AVX-512F is available (module invariant); `lanes` is 8 writable f32s.
-        unsafe {
-            let half = if k == 0 {
-                _mm512_castps512_ps256(self.0)
-            } else {
-                _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(self.0)))
-            };
-            _mm256_storeu_ps(lanes.as_mut_ptr(), half);
-        }
+        unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), if k == 0 { low } else { high }) };
         f32x8::from(lanes)
     }
-    // The layout moves are per batch, which 256-bit registers hold: the AVX2 backend's,
-    // valid here because AVX-512F implies AVX2 and FMA (and the entry point enables them).
+    // The layout moves work per batch, on the AVX2 backend's 256-bit code (valid here:
+    // AVX-512F implies AVX2 and FMA, and the entry point enables them), and join or split
+    // the halves.
     #[inline(always)]
-    fn load_vertices(v: &[Vertex; 8]) -> [f32x8; 6] {
-        avx2::load_vertices(v)
+    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
+        let (low, high) = v.split_at(8);
+        let low = avx2::load_vertices(low.try_into().expect("16 vertices"));
+        let high = avx2::load_vertices(high.try_into().expect("16 vertices"));
+        [
+            join(low[0], high[0]),
+            join(low[1], high[1]),
+            join(low[2], high[2]),
+            join(low[3], high[3]),
+            join(low[4], high[4]),
+            join(low[5], high[5]),
+        ]
     }
     #[inline(always)]
-    fn store_vec4s(c: &ColorX8, out: &mut [Vec4; 8]) {
-        avx2::store_vec4s(c, out)
+    fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
+        let (low, high) = out.split_at_mut(8);
+        let (r, g, b, a) = (split(r), split(g), split(b), split(a));
+        avx2::store_vec4s([r.0, g.0, b.0, a.0], low.try_into().expect("16 colors"));
+        avx2::store_vec4s([r.1, g.1, b.1, a.1], high.try_into().expect("16 colors"));
     }
     #[inline(always)]
-    fn store_rgba8(c: &ColorX8, out: &mut [[u8; 4]; 8]) {
-        avx2::store_rgba8(c, out)
+    fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
+        let (low, high) = out.split_at_mut(8);
+        let (r, g, b, a) = (split(r), split(g), split(b), split(a));
+        avx2::store_rgba8([r.0, g.0, b.0, a.0], low.try_into().expect("16 colors"));
+        avx2::store_rgba8([r.1, g.1, b.1, a.1], high.try_into().expect("16 colors"));
+    }
+}
+
+/// One register from two halves, `low` in lanes 0..8.
+#[inline(always)]
+fn join(low: __m256, high: __m256) -> Avx512 {
+    // SAFETY: AVX-512F is available (module invariant). The 64-bit-lane insert is F (the
+    // 32-bit-lane one is DQ) and moves the same 256 bits.
+    Avx512(unsafe {
+        _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+            _mm512_castpd256_pd512(_mm256_castps_pd(low)),
+            _mm256_castps_pd(high),
+        ))
+    })
+}
+
+/// The two halves of a register, lanes 0..8 first.
+#[inline(always)]
+fn split(v: Avx512) -> (__m256, __m256) {
+    // SAFETY: AVX-512F is available (module invariant).
+    unsafe {
+        (
+            _mm512_castps512_ps256(v.0),
+            _mm256_castpd_ps(_mm512_extractf64x4_pd::<1>(_mm512_castps_pd(v.0))),
+        )
     }
 }
 

@@ -373,16 +373,19 @@ pub(super) fn check_layout_moves<L: Lanes>() {
         };
         y as u8
     };
+    let width = 8 * L::BATCHES;
     for _ in 0..1024 {
-        let v: [Vertex; 8] = core::array::from_fn(|_| Vertex {
-            position: [next(), next(), next()],
-            normal: [next(), next(), next()],
-        });
+        let v: Vec<Vertex> = (0..width)
+            .map(|_| Vertex {
+                position: [next(), next(), next()],
+                normal: [next(), next(), next()],
+            })
+            .collect();
         let got = L::load_vertices(&v);
         for (i, v) in v.iter().enumerate() {
             let want = [v.position, v.normal].concat();
             for (k, (&want, got)) in want.iter().zip(&got).enumerate() {
-                let got = got.as_array()[i];
+                let got = got.batch(i / 8).as_array()[i % 8];
                 assert!(
                     same(got, want),
                     "load_vertices: component {k} lane {i}: {got:?} for {want:?}"
@@ -390,23 +393,36 @@ pub(super) fn check_layout_moves<L: Lanes>() {
             }
         }
 
-        let c = ColorX8 {
-            r: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
-            g: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
-            b: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
-            a: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
-        };
-        let mut vec4s = [Vec4::splat(-7.0); 8];
-        L::store_vec4s(&c, &mut vec4s);
-        let mut bytes = [[7u8; 4]; 8];
-        L::store_rgba8(&c, &mut bytes);
-        for i in 0..8 {
-            let want = c.lane(i);
+        let colors: Vec<ColorX8> = (0..L::BATCHES)
+            .map(|_| ColorX8 {
+                r: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+                g: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+                b: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+                a: f32x8::from(core::array::from_fn::<f32, 8, _>(|_| next())),
+            })
+            .collect();
+        let c = [
+            L::from_batches(|k| colors[k].r),
+            L::from_batches(|k| colors[k].g),
+            L::from_batches(|k| colors[k].b),
+            L::from_batches(|k| colors[k].a),
+        ];
+        let mut vec4s = vec![Vec4::splat(-7.0); width];
+        L::store_vec4s(c, &mut vec4s);
+        let mut bytes = vec![[7u8; 4]; width];
+        L::store_rgba8(c, &mut bytes);
+        for i in 0..width {
+            let want = colors[i / 8].lane(i % 8);
             let got = vec4s[i];
             let exact = (0..4).all(|k| same(got[k], want[k]));
             assert!(exact, "store_vec4s: lane {i}: {got:?} for {want:?}");
             let want = want.to_array().map(unorm8);
-            assert_eq!(bytes[i], want, "store_rgba8: lane {i} of {:?}", c.lane(i));
+            assert_eq!(
+                bytes[i],
+                want,
+                "store_rgba8: lane {i} of {:?}",
+                colors[i / 8].lane(i % 8)
+            );
         }
     }
 }
