@@ -5,8 +5,8 @@
 #
 # Needs a nightly toolchain (installed with rustup if missing) and cargo-fuzz (installed with
 # `cargo install cargo-fuzz --locked` if missing). Each target starts from its committed
-# corpus, fuzz/corpus/<target>/, and writes new inputs to a temporary directory, so a run
-# never changes the committed corpus. A crashing input is left in
+# corpus, tests/fuzz_corpus/<target>/, and writes new inputs to a temporary directory, so a
+# run never changes the committed corpus. A crashing input is left in
 # fuzz/artifacts/<target>/; see fuzz/README.md for how to reproduce and explain it.
 set -euo pipefail
 
@@ -33,7 +33,7 @@ failed=()
 for target in "${targets[@]}"; do
     mkdir -p "$work/$target"
     echo "== $target: ${seconds}s"
-    if cargo +nightly fuzz run "$target" "$work/$target" "corpus/$target" -- \
+    if cargo +nightly fuzz run "$target" "$work/$target" "../tests/fuzz_corpus/$target" -- \
         -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 >"$work/$target.log" 2>&1; then
         # libFuzzer's final line: "Done N runs in S second(s)".
         grep -E '^Done [0-9]+ runs' "$work/$target.log" || tail -n 3 "$work/$target.log"

@@ -1,6 +1,9 @@
-//! Every committed fuzz corpus file (`fuzz/corpus/<target>/*`), fed to the same check the
-//! fuzz target runs (`tests/fuzz_checks/mod.rs`), so that `cargo test` covers what the
+//! Every committed fuzz corpus file (`tests/fuzz_corpus/<target>/*`), fed to the same check
+//! the fuzz target runs (`tests/fuzz_checks/mod.rs`), so that `cargo test` covers what the
 //! fuzzer found without needing nightly or cargo-fuzz.
+//!
+//! The corpus lives under `tests/`, not `fuzz/`, because cargo never packages `fuzz/` (it is
+//! a package of its own): the published crate's tests replay the corpus too.
 
 #![cfg(feature = "serde")]
 
@@ -9,11 +12,9 @@ mod checks;
 
 use std::path::Path;
 
-/// Runs `check` on every file of `fuzz/corpus/<target>/`, reporting every failing file.
+/// Runs `check` on every file of `tests/fuzz_corpus/<target>/`, reporting every failing file.
 fn replay(target: &str, check: fn(&[u8])) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fuzz/corpus")
-        .join(target);
+    let dir = corpus_dir().join(target);
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|entry| entry.expect("a readable directory entry").path())
@@ -64,7 +65,11 @@ fn slices_corpus() {
     replay("slices", checks::check_slices);
 }
 
-/// Every target has a test above.
+fn corpus_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_corpus")
+}
+
+/// Every target has a test above and a corpus, and every corpus belongs to a target.
 #[test]
 fn every_target_is_replayed() {
     let names: Vec<&str> = checks::TARGETS.iter().map(|(n, _)| *n).collect();
@@ -77,10 +82,31 @@ fn every_target_is_replayed() {
             "slices"
         ]
     );
-    for name in names {
+    let mut corpora: Vec<String> = std::fs::read_dir(corpus_dir())
+        .expect("the corpus directory")
+        .map(|entry| entry.expect("a readable directory entry"))
+        .filter(|entry| entry.path().is_dir())
+        .map(|entry| entry.file_name().to_string_lossy().into_owned())
+        .collect();
+    corpora.sort();
+    let mut sorted = names.clone();
+    sorted.sort();
+    assert_eq!(corpora, sorted);
+}
+
+/// Every target is a fuzz target of `fuzz/`. A packaged crate never contains `fuzz/`
+/// (cargo leaves out directories holding another package), and cargo adds `Cargo.toml.orig`
+/// to every package it builds, so the check runs wherever the fuzz targets can exist.
+#[test]
+fn every_target_has_a_fuzz_target() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if root.join("Cargo.toml.orig").is_file() {
+        eprintln!("a packaged crate has no fuzz/ directory: fuzz targets not checked");
+        return;
+    }
+    for (name, _) in checks::TARGETS {
         assert!(
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("fuzz/fuzz_targets")
+            root.join("fuzz/fuzz_targets")
                 .join(format!("{name}.rs"))
                 .is_file(),
             "no fuzz target {name}"

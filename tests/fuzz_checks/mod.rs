@@ -29,7 +29,7 @@ use glam::{Vec3, Vec4};
 pub type Check = fn(&[u8]);
 
 /// The fuzz targets, by name, with their checks: the corpus of target `name` is in
-/// `fuzz/corpus/<name>/`.
+/// `tests/fuzz_corpus/<name>/`.
 pub const TARGETS: [(&str, Check); 4] = [
     ("scene_json", check_scene_json),
     ("state_validate", check_state_validate),
