@@ -105,6 +105,7 @@
 //! does not depend on the points.
 
 #![deny(missing_docs)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod batch;
 pub mod drivers;
