@@ -31,9 +31,9 @@ impl Vec3x8 {
     #[inline]
     pub fn from_vecs(v: [Vec3; 8]) -> Self {
         Self {
-            x: f32x8::new(v.map(|v| v.x)),
-            y: f32x8::new(v.map(|v| v.y)),
-            z: f32x8::new(v.map(|v| v.z)),
+            x: f32x8::from(v.map(|v| v.x)),
+            y: f32x8::from(v.map(|v| v.y)),
+            z: f32x8::from(v.map(|v| v.z)),
         }
     }
 
@@ -134,10 +134,10 @@ impl ColorX8 {
     #[inline]
     pub fn from_vecs(c: [Vec4; 8]) -> Self {
         Self {
-            r: f32x8::new(c.map(|c| c.x)),
-            g: f32x8::new(c.map(|c| c.y)),
-            b: f32x8::new(c.map(|c| c.z)),
-            a: f32x8::new(c.map(|c| c.w)),
+            r: f32x8::from(c.map(|c| c.x)),
+            g: f32x8::from(c.map(|c| c.y)),
+            b: f32x8::from(c.map(|c| c.z)),
+            a: f32x8::from(c.map(|c| c.w)),
         }
     }
 

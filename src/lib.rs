@@ -49,6 +49,24 @@
 //! Features: `serde` (default) for `scene` and the state types' `Serialize` /
 //! `Deserialize`; `rayon` for `parallel`; `proptest` for `strategies`.
 //!
+//! ## Dependencies in the public API
+//!
+//! [`glam`]'s vectors and matrices are in almost every signature, and [`wide`]'s [`f32x8`]
+//! is the lane type of the batch types ([`Vec3x8`], [`ColorX8`]), so both crates are part of
+//! this crate's public API. Both are re-exported, as `gl_lighting::glam` and
+//! `gl_lighting::wide`, so that code can name exactly the versions this crate uses without
+//! depending on them itself:
+//!
+//! | crate | supported versions |
+//! | --- | --- |
+//! | `glam` | 0.34, from 0.34.3 (`>= 0.34.3, < 0.35`) |
+//! | `wide` | 1, from 1.7.1 (`>= 1.7.1, < 2`) |
+//!
+//! Moving to a semver-incompatible version of either (glam 0.35, wide 2) is a breaking
+//! release of this crate. The same holds, with their features, for `serde` 1 (the state
+//! types' `Serialize` / `Deserialize`), `rayon` 1 and `proptest` 1 (the types of
+//! `strategies`).
+//!
 //! ## Where to change what
 //!
 //! A change to the equation starts in [`reference`](mod@reference), which the tests treat as
@@ -66,8 +84,8 @@
 //! ## Example
 //!
 //! ```
+//! use gl_lighting::glam::{Vec3, Vec4};
 //! use gl_lighting::{reference, Light, LightingState, Material, Shader};
-//! use glam::{Vec3, Vec4};
 //!
 //! // One white directional light from +z, a red diffuse material, no scene ambient.
 //! let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
@@ -130,12 +148,14 @@ pub use drivers::{
 };
 #[doc(hidden)]
 pub use drivers::{BuiltinSource, BuiltinTarget};
+pub use glam;
 pub use kernel::backend::{Backend, BackendError};
 pub use shader::{Shader, instruction_set};
 pub use state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,
     Material, StateError, StateErrorKind,
 };
+pub use wide;
 pub use wide::f32x8;
 
 // The README's Rust examples are compiled and run as doctests.

@@ -501,7 +501,7 @@ fn compare_batch_passes_the_kernel_and_names_a_wrong_lane() {
 
     let mut g = colors.back.secondary.g.to_array();
     g[5] += 0.01;
-    colors.back.secondary.g = crate::f32x8::new(g);
+    colors.back.secondary.g = crate::f32x8::from(g);
     let report = compare_batch(&state, &points, &colors);
     assert_eq!(report.failures, 1, "{report}");
     let failure = report.failure.unwrap();
