@@ -88,7 +88,7 @@
 //! use gl_lighting::{reference, Light, LightingState, Material, Shader};
 //!
 //! // One white directional light from +z, a red diffuse material, no scene ambient.
-//! let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
+//! let mut state = LightingState::with_lights([Light::directional(Vec3::Z, Vec4::ONE)]);
 //! state.light_model.ambient = Vec4::ZERO;
 //! state.material = Material {
 //!     diffuse: Vec4::new(1.0, 0.0, 0.0, 1.0),

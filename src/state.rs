@@ -62,6 +62,7 @@ impl Default for Light {
 impl Light {
     /// OpenGL's default for `GL_LIGHT0`: like [`Light::default`] but with white diffuse and
     /// specular, so that enabling light 0 alone lights a scene.
+    #[must_use]
     pub fn light0() -> Self {
         Self {
             diffuse: Vec4::ONE,
@@ -70,21 +71,114 @@ impl Light {
         }
     }
 
-    /// A white directional light (diffuse and specular 1) shining from `direction` toward the
-    /// origin, i.e. `GL_POSITION = (direction, 0)`.
-    pub fn directional(direction: Vec3) -> Self {
+    /// A directional light: `GL_POSITION = (to_light, 0)`, infinitely far away in the
+    /// direction `to_light` (any nonzero length), shining along `-to_light`, with
+    /// `GL_DIFFUSE` and `GL_SPECULAR` = `color` and the other parameters at their defaults.
+    ///
+    /// ```
+    /// use gl_lighting::glam::{Vec3, Vec4};
+    /// use gl_lighting::Light;
+    ///
+    /// // The light above the scene shines down: GL_POSITION (0, 1, 0, 0).
+    /// let sun = Light::directional(Vec3::Y, Vec4::new(1.0, 0.9, 0.8, 1.0));
+    /// assert_eq!(sun.position, Vec4::new(0.0, 1.0, 0.0, 0.0));
+    /// assert!(sun.is_directional() && !sun.is_spot());
+    /// ```
+    #[must_use]
+    pub fn directional(to_light: Vec3, color: Vec4) -> Self {
         Self {
-            position: direction.extend(0.0),
-            ..Self::light0()
+            position: to_light.extend(0.0),
+            diffuse: color,
+            specular: color,
+            ..Self::default()
         }
     }
 
-    /// A white positional light (diffuse and specular 1) at `position`, no attenuation.
-    pub fn positional(position: Vec3) -> Self {
+    /// A point light at `position`: `GL_POSITION = (position, 1)`, shining in every
+    /// direction, with `GL_DIFFUSE` and `GL_SPECULAR` = `color`, no attenuation (k0 = 1,
+    /// k1 = k2 = 0: see [`with_attenuation`](Self::with_attenuation)) and no cone.
+    ///
+    /// ```
+    /// use gl_lighting::glam::{Vec3, Vec4};
+    /// use gl_lighting::{reference, Light, LightingState};
+    ///
+    /// // 2 units above a point facing it, with k0 = 1, k1 = 0.5: att = 1 / (1 + 0.5 * 2).
+    /// let bulb = Light::point(Vec3::new(0.0, 0.0, 2.0), Vec4::ONE).with_attenuation(1.0, 0.5, 0.0);
+    /// let mut state = LightingState::with_lights([bulb]);
+    /// state.light_model.ambient = Vec4::ZERO;
+    /// let terms = reference::terms(&state, Vec3::ZERO, Vec3::Z);
+    /// assert_eq!(terms.front.lights[0].attenuation, 0.5);
+    /// // The default material's diffuse 0.8, halved.
+    /// let lit = reference::shade(&state, Vec3::ZERO, Vec3::Z);
+    /// assert!((lit.front.color - Vec4::new(0.4, 0.4, 0.4, 1.0)).abs().max_element() < 1e-7);
+    /// ```
+    #[must_use]
+    pub fn point(position: Vec3, color: Vec4) -> Self {
         Self {
             position: position.extend(1.0),
-            ..Self::light0()
+            diffuse: color,
+            specular: color,
+            ..Self::default()
         }
+    }
+
+    /// A spotlight at `position` (`GL_POSITION = (position, 1)`) whose cone has the axis
+    /// `spot_direction` (`GL_SPOT_DIRECTION`, any nonzero length), the half-angle
+    /// `spot_cutoff` in degrees (`GL_SPOT_CUTOFF`: 0 to 90) and the falloff `spot_exponent`
+    /// (`GL_SPOT_EXPONENT`: 0 to 128), with `GL_DIFFUSE` and `GL_SPECULAR` = `color` and no
+    /// attenuation. The values are checked where every state is, by
+    /// [`LightingState::validate`] (and so by `Shader::new`).
+    ///
+    /// ```
+    /// use gl_lighting::glam::{Vec3, Vec4};
+    /// use gl_lighting::{reference, Light, LightingState};
+    ///
+    /// // One unit above the origin, pointing down, a 45° cone, exponent 2.
+    /// let spot = Light::spot(Vec3::Z, -Vec3::Z, 2.0, 45.0, Vec4::ONE);
+    /// let state = LightingState::with_lights([spot]);
+    /// let spot_factor = |x: f32| {
+    ///     let p = Vec3::new(x, 0.0, 0.0);
+    ///     reference::terms(&state, p, Vec3::Z).front.lights[0].spot
+    /// };
+    /// assert_eq!(spot_factor(0.0), 1.0); // on the axis: t = 1
+    /// // At x = 0.5, t = cos(angle off the axis) = 1 / sqrt(1.25), and t² = 0.8.
+    /// assert!((spot_factor(0.5) - 0.8).abs() < 1e-6);
+    /// // At x = 2, t = 1 / sqrt(5) < cos 45°: outside the cone.
+    /// assert_eq!(spot_factor(2.0), 0.0);
+    /// ```
+    #[must_use]
+    pub fn spot(
+        position: Vec3,
+        spot_direction: Vec3,
+        spot_exponent: f32,
+        spot_cutoff: f32,
+        color: Vec4,
+    ) -> Self {
+        Self {
+            spot_direction,
+            spot_exponent,
+            spot_cutoff,
+            ..Self::point(position, color)
+        }
+    }
+
+    /// The light with `GL_CONSTANT_ATTENUATION`, `GL_LINEAR_ATTENUATION` and
+    /// `GL_QUADRATIC_ATTENUATION` set: a positional light at distance d is scaled by
+    /// 1 / (constant + linear d + quadratic d²). Directional lights ignore it.
+    #[must_use]
+    pub fn with_attenuation(self, constant: f32, linear: f32, quadratic: f32) -> Self {
+        Self {
+            constant_attenuation: constant,
+            linear_attenuation: linear,
+            quadratic_attenuation: quadratic,
+            ..self
+        }
+    }
+
+    /// The light with `GL_AMBIENT` set (the constructors leave it black, OpenGL's default).
+    #[must_use]
+    pub fn with_ambient(self, ambient: Vec4) -> Self {
+        Self { ambient, ..self }
     }
 
     /// True when `GL_POSITION.w` is zero: the light is infinitely far away and has no
@@ -526,6 +620,78 @@ mod tests {
         assert!(!s.light_model.local_viewer && !s.light_model.two_side);
         assert!(s.color_material.is_none() && !s.normalize && s.clamp_vertex_color);
         assert!(s.lights.is_empty());
+    }
+
+    #[test]
+    fn constructors_set_exactly_the_gl_parameters_they_name() {
+        let red = Vec4::new(1.0, 0.0, 0.0, 1.0);
+        let black = Vec4::new(0.0, 0.0, 0.0, 1.0);
+        let d = Light::directional(Vec3::new(0.0, 0.6, 0.8), red);
+        assert_eq!(
+            d,
+            Light {
+                position: Vec4::new(0.0, 0.6, 0.8, 0.0),
+                diffuse: red,
+                specular: red,
+                ..Light::default()
+            }
+        );
+        assert_eq!(d.ambient, black);
+        assert!(d.is_directional());
+
+        let p = Light::point(Vec3::new(1.0, 2.0, 3.0), Vec4::ONE);
+        assert_eq!(p.position, Vec4::new(1.0, 2.0, 3.0, 1.0));
+        assert!(!p.is_directional() && !p.is_spot());
+        assert_eq!(
+            (p.diffuse, p.specular, p.ambient, p.spot_cutoff),
+            (Vec4::ONE, Vec4::ONE, black, 180.0)
+        );
+        assert_eq!(
+            (
+                p.constant_attenuation,
+                p.linear_attenuation,
+                p.quadratic_attenuation
+            ),
+            (1.0, 0.0, 0.0)
+        );
+
+        let s = Light::spot(Vec3::Z, Vec3::new(0.0, 0.0, -2.0), 16.0, 30.0, red)
+            .with_attenuation(0.5, 0.25, 0.125)
+            .with_ambient(Vec4::splat(0.1));
+        assert_eq!(
+            s,
+            Light {
+                ambient: Vec4::splat(0.1),
+                diffuse: red,
+                specular: red,
+                position: Vec4::new(0.0, 0.0, 1.0, 1.0),
+                spot_direction: Vec3::new(0.0, 0.0, -2.0),
+                spot_exponent: 16.0,
+                spot_cutoff: 30.0,
+                constant_attenuation: 0.5,
+                linear_attenuation: 0.25,
+                quadratic_attenuation: 0.125,
+            }
+        );
+        assert!(s.is_spot());
+        // Every constructed light above is valid; the constructors themselves check nothing.
+        assert_eq!(LightingState::with_lights([d, p, s]).validate(), Ok(()));
+        let wide_cone = Light::spot(Vec3::Z, -Vec3::Z, 0.0, 95.0, red);
+        assert_eq!(
+            LightingState::with_lights([wide_cone])
+                .validate()
+                .unwrap_err()
+                .to_string(),
+            "lights[0].spot_cutoff: 95 is not in [0, 90] and is not 180"
+        );
+        let no_falloff = Light::point(Vec3::Z, red).with_attenuation(0.0, 0.0, 0.0);
+        assert_eq!(
+            LightingState::with_lights([no_falloff])
+                .validate()
+                .unwrap_err()
+                .to_string(),
+            "lights[0]: attenuation (0, 0, 0) is all zero on a positional light"
+        );
     }
 
     fn rejected(f: impl FnOnce(&mut LightingState)) -> String {

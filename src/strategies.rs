@@ -876,8 +876,8 @@ mod tests {
     /// exponent-free, to test the special points against.
     fn two_lights() -> LightingState {
         LightingState::with_lights([
-            Light::positional(Vec3::new(1.0, 2.0, -3.0)),
-            Light::directional(Vec3::X),
+            Light::point(Vec3::new(1.0, 2.0, -3.0), Vec4::ONE),
+            Light::directional(Vec3::X, Vec4::ONE),
         ])
     }
 
@@ -923,7 +923,8 @@ mod tests {
         // plus a nudge of at most 1e-3, so VP = -z up to 1e-3 / 0.5 and |h| <= 2e-3 + rounding.
         // Local viewer: the point is t p (t in [0.05, 0.95]) plus the nudge; |p| = 3.74, so
         // the nudge turns VP and VP_e by at most 1e-3 / (0.05 * 3.74) each: |h| <= 0.011.
-        let mut one = LightingState::with_lights([Light::positional(Vec3::new(1.0, 2.0, -3.0))]);
+        let mut one =
+            LightingState::with_lights([Light::point(Vec3::new(1.0, 2.0, -3.0), Vec4::ONE)]);
         for (local_viewer, bound) in [(false, 2.1e-3), (true, 0.011)] {
             one.light_model.local_viewer = local_viewer;
             r.run(
@@ -950,7 +951,7 @@ mod tests {
         // A 30° spotlight at (1, 2, -3) aimed along -z. The point is built at
         // t = cos 30° exactly; float32 rounding of the position (|p| <= 13, so about 1e-6)
         // moves t by at most about 1e-6 / distance (>= 0.5): the margin stays below 1e-5.
-        let mut light = Light::positional(Vec3::new(1.0, 2.0, -3.0));
+        let mut light = Light::point(Vec3::new(1.0, 2.0, -3.0), Vec4::ONE);
         light.spot_cutoff = 30.0;
         light.spot_direction = Vec3::NEG_Z;
         let state = LightingState::with_lights([light]);

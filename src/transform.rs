@@ -66,7 +66,7 @@
 //! // gluLookAt from (0, 0, 5) toward the origin, then glLightfv(GL_POSITION, (0, 0, 5, 1)):
 //! // the light sits at the eye.
 //! let view = glam::camera::rh::view::look_at_mat4(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y);
-//! let light = Light::positional(Vec3::new(0.0, 0.0, 5.0)).placed(&view);
+//! let light = Light::point(Vec3::new(0.0, 0.0, 5.0), Vec4::ONE).placed(&view);
 //! assert_eq!(light.position, Vec4::new(0.0, 0.0, 0.0, 1.0));
 //!
 //! let mut lighting = LightingState::with_lights([light]);
@@ -104,8 +104,8 @@ impl Light {
     /// // Moving the scene 5 units away moves a positional light with it, not a directional
     /// // one (w = 0 ignores the translation).
     /// let mv = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0));
-    /// assert_eq!(Light::positional(Vec3::Z).placed(&mv).position, Vec4::new(0.0, 0.0, -4.0, 1.0));
-    /// assert_eq!(Light::directional(Vec3::Z).placed(&mv).position, Vec4::new(0.0, 0.0, 1.0, 0.0));
+    /// assert_eq!(Light::point(Vec3::Z, Vec4::ONE).placed(&mv).position, Vec4::new(0.0, 0.0, -4.0, 1.0));
+    /// assert_eq!(Light::directional(Vec3::Z, Vec4::ONE).placed(&mv).position, Vec4::new(0.0, 0.0, 1.0, 0.0));
     /// ```
     pub fn placed(self, modelview: &Mat4) -> Self {
         let mut light = self;

@@ -56,7 +56,7 @@ fn with_backend_refuses_what_the_cpu_lacks_and_keeps_the_rest() {
 /// rounding of cos.
 #[test]
 fn every_backend_lights_a_hand_computed_point() {
-    let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
+    let mut state = LightingState::with_lights([Light::directional(Vec3::Z, Vec4::ONE)]);
     state.light_model.ambient = Vec4::ZERO;
     state.material.ambient = Vec4::ZERO;
     state.material.specular = Vec4::ZERO;

@@ -189,7 +189,7 @@ fn rescale_normal_with_uniform_scale_2_gives_unit_normals() {
     let mv = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0))
         * Mat4::from_rotation_z(core::f32::consts::FRAC_PI_2)
         * Mat4::from_scale(Vec3::splat(2.0));
-    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Y)])).unwrap();
+    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Y, Vec4::ONE)])).unwrap();
     let off = transform(mv);
     let on = Transform::new(&TransformState {
         modelview: mv,
@@ -235,7 +235,7 @@ fn rescale_factor_comes_from_the_third_row_of_the_inverse() {
         t.normal_matrix(),
         Mat3::from_diagonal(Vec3::new(1.0, 1.0, 0.25))
     );
-    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Z)])).unwrap();
+    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Z, Vec4::ONE)])).unwrap();
     assert_eq!(shade_one(&shader, &t, Vec3::ZERO, Vec3::Z).1, Vec3::Z);
     assert_eq!(
         shade_one(&shader, &t, Vec3::ZERO, Vec3::X).1,
@@ -257,7 +257,7 @@ fn normalize_overrides_rescale_normal() {
         ..TransformState::default()
     };
     let t = Transform::new(&state).unwrap();
-    let mut lighting = diffuse_only([Light::directional(Vec3::X)]);
+    let mut lighting = diffuse_only([Light::directional(Vec3::X, Vec4::ONE)]);
     lighting.normalize = true;
     let shader = Shader::new(&lighting).unwrap();
     let (color, n) = shade_one(&shader, &t, Vec3::ZERO, Vec3::X);
@@ -283,7 +283,7 @@ fn normals_use_the_inverse_transpose() {
     // x/2 + y = const with normal (1/2, 1, 0) = M^-T (1, 1, 0). The plain M would give
     // (2, 1, 0).
     let t = transform(Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0)));
-    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Y)])).unwrap();
+    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Y, Vec4::ONE)])).unwrap();
     let (color, n) = shade_one(&shader, &t, Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0));
     assert_eq!(n, Vec3::new(0.5, 1.0, 0.0));
     // Not normalized (GL_NORMALIZE off): n.VP = 1.
@@ -413,7 +413,7 @@ fn a_normal_matrix_that_overflows_is_an_error() {
     })
     .unwrap();
     assert!((t.rescale_factor() / 1e-10 - 1.0).abs() < 1e-6);
-    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Z)])).unwrap();
+    let shader = Shader::new(&diffuse_only([Light::directional(Vec3::Z, Vec4::ONE)])).unwrap();
     close_abs3(
         "unit",
         shade_one(&shader, &t, Vec3::ZERO, Vec3::Z).1,
@@ -440,11 +440,11 @@ fn finite_input_that_overflows_never_gives_nan() {
     })
     .unwrap();
     let mut lighting = LightingState::with_lights([
-        Light::positional(Vec3::new(1.0, 2.0, -3.0)),
+        Light::point(Vec3::new(1.0, 2.0, -3.0), Vec4::ONE),
         Light {
             spot_cutoff: 30.0,
             linear_attenuation: 0.5,
-            ..Light::positional(Vec3::ZERO)
+            ..Light::point(Vec3::ZERO, Vec4::ONE)
         },
     ]);
     lighting.light_model.local_viewer = true;
@@ -534,7 +534,7 @@ fn busy_state() -> LightingState {
         Light {
             diffuse: Vec4::new(0.3, 0.5, 0.9, 1.0),
             specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
-            ..Light::directional(Vec3::new(-1.0, 0.5, 0.8))
+            ..Light::directional(Vec3::new(-1.0, 0.5, 0.8), Vec4::ONE)
         },
     ]);
     s.light_model = LightModel {

@@ -415,7 +415,7 @@ fn light_ambient_alone() {
 #[test]
 fn directional_diffuse_scales_with_n_dot_vp() {
     // Light from (3, 0, 4): VP = (0.6, 0, 0.8). d_cm = (1, 0.5, 0.25), d_cl = 1.
-    let mut state = dark_with([Light::directional(Vec3::new(3.0, 0.0, 4.0))]);
+    let mut state = dark_with([Light::directional(Vec3::new(3.0, 0.0, 4.0), Vec4::ONE)]);
     state.material.diffuse = rgb(1.0, 0.5, 0.25);
     let v = Vec3::new(0.0, 0.0, -10.0);
     // n = z: n.VP = 0.8 -> (0.8, 0.4, 0.2).
@@ -470,8 +470,8 @@ fn specular_with_infinite_viewer() {
     // (n.h)^2 = 3.24/3.6 = 0.9 -> 0.9 * (1, 0.5, 0.25) = (0.9, 0.45, 0.225).
     let v = Vec3::new(-3.0, 0.0, -4.0);
     for light in [
-        Light::directional(Vec3::new(3.0, 0.0, 4.0)),
-        Light::positional(Vec3::ZERO),
+        Light::directional(Vec3::new(3.0, 0.0, 4.0), Vec4::ONE),
+        Light::point(Vec3::ZERO, Vec4::ONE),
     ] {
         let state = specular_state(light, false);
         check(&state, v, Vec3::Z, rgb(0.9, 0.45, 0.225), TOL);
@@ -501,8 +501,8 @@ fn specular_with_local_viewer() {
     // against 0.9 with the infinite viewer above.
     let v = Vec3::new(-3.0, 0.0, -4.0);
     for light in [
-        Light::directional(Vec3::new(3.0, 0.0, 4.0)),
-        Light::positional(Vec3::ZERO),
+        Light::directional(Vec3::new(3.0, 0.0, 4.0), Vec4::ONE),
+        Light::point(Vec3::ZERO, Vec4::ONE),
     ] {
         let state = specular_state(light, true);
         check(&state, v, Vec3::Z, rgb(0.64, 0.32, 0.16), TOL);
@@ -546,7 +546,7 @@ fn attenuation_case(k0: f32, k1: f32, k2: f32, attenuation: f32) {
         constant_attenuation: k0,
         linear_attenuation: k1,
         quadratic_attenuation: k2,
-        ..Light::positional(Vec3::new(3.0, 0.0, 0.0))
+        ..Light::point(Vec3::new(3.0, 0.0, 0.0), Vec4::ONE)
     }]);
     state.material.diffuse = gray(1.0);
     let v = Vec3::new(0.0, 0.0, -4.0);
@@ -603,7 +603,7 @@ fn spot_state(cutoff: f32, exponent: f32) -> LightingState {
     let mut state = dark_with([Light {
         spot_cutoff: cutoff,
         spot_exponent: exponent,
-        ..Light::positional(Vec3::ZERO)
+        ..Light::point(Vec3::ZERO, Vec4::ONE)
     }]);
     state.material.diffuse = gray(1.0);
     state
@@ -948,7 +948,7 @@ fn zero_to_the_zero_is_one_for_shininess() {
     let c = std::f32::consts::FRAC_1_SQRT_2;
     let n = Vec3::new(c, 0.0, -c);
     let v = Vec3::new(0.0, 0.0, -3.0);
-    let mut state = dark_with([Light::directional(Vec3::X)]);
+    let mut state = dark_with([Light::directional(Vec3::X, Vec4::ONE)]);
     state.material.specular = gray(1.0);
     check(&state, v, n, gray(1.0), EXACT);
     check_terms(
@@ -999,7 +999,7 @@ fn zero_to_the_zero_is_one_for_the_spot_exponent() {
 fn specular_gate_is_strict_at_grazing_light() {
     // Light from +x (VP = (1, 0, 0)), n = z: n.VP = 0 exactly, so f = 0: no specular even
     // though n.h = c = 0.7071 > 0 and shininess 0 would make (n.h)^0 = 1. No diffuse either.
-    let mut state = dark_with([Light::directional(Vec3::X)]);
+    let mut state = dark_with([Light::directional(Vec3::X, Vec4::ONE)]);
     state.material.specular = gray(1.0);
     state.material.diffuse = gray(1.0);
     let v = Vec3::new(0.0, 0.0, -3.0);
@@ -1083,7 +1083,7 @@ fn point_at_a_positional_light_gets_only_ambient() {
                 ambient: gray(1.0),
                 constant_attenuation: 2.0,
                 linear_attenuation: k1,
-                ..Light::positional(v)
+                ..Light::point(v, Vec4::ONE)
             }]);
             state.light_model.local_viewer = local_viewer;
             state.material.ambient = gray(0.5);
@@ -1128,7 +1128,7 @@ fn point_at_a_light_with_k0_zero_is_finite() {
         ambient: gray(1.0),
         constant_attenuation: 0.0,
         linear_attenuation: 1.0,
-        ..Light::positional(v)
+        ..Light::point(v, Vec4::ONE)
     }]);
     state.material.ambient = gray(0.5);
     check(&state, v, Vec3::Z, gray(1.0), EXACT);
@@ -1374,7 +1374,10 @@ fn color_material_tracks_only_the_chosen_face() {
     // Two-sided; diffuse tracking; d_cm = 0.75 on both faces, nothing else. Light 1 from +z
     // lights the front (n = z), light 2 from -z lights the back (-n = -z), diffuse 1 each.
     // Untracked face: 0.75 * 1 = (0.75, 0.75, 0.75, 1); tracked face: c * 1 = c.
-    let mut state = dark_with([Light::directional(Vec3::Z), Light::directional(-Vec3::Z)]);
+    let mut state = dark_with([
+        Light::directional(Vec3::Z, Vec4::ONE),
+        Light::directional(-Vec3::Z, Vec4::ONE),
+    ]);
     state.light_model.two_side = true;
     state.material.diffuse = gray(0.75);
     let v = Vec3::new(0.0, 0.0, -3.0);
@@ -1408,7 +1411,7 @@ fn distance_saturates_far_from_a_positional_light() {
             ambient: gray(1.0),
             linear_attenuation: k1,
             quadratic_attenuation: k2,
-            ..Light::positional(Vec3::ZERO)
+            ..Light::point(Vec3::ZERO, Vec4::ONE)
         }]);
         state.material.ambient = gray(1.0);
         state.material.diffuse = gray(1.0);
@@ -1428,7 +1431,7 @@ fn distance_saturates_far_from_a_positional_light() {
     let mut state = dark_with([Light {
         ambient: gray(1.0),
         constant_attenuation: 2.0,
-        ..Light::positional(Vec3::ZERO)
+        ..Light::point(Vec3::ZERO, Vec4::ONE)
     }]);
     state.material.ambient = gray(1.0);
     state.material.diffuse = gray(1.0);
@@ -1497,7 +1500,7 @@ fn shade_is_the_clamped_sum_of_terms() {
     state.lights = vec![
         Light {
             ambient: gray(0.1),
-            ..Light::directional(Vec3::new(1.0, 2.0, 3.0))
+            ..Light::directional(Vec3::new(1.0, 2.0, 3.0), Vec4::ONE)
         },
         Light {
             ambient: rgb(0.2, 0.1, 0.3),
@@ -1509,13 +1512,13 @@ fn shade_is_the_clamped_sum_of_terms() {
             constant_attenuation: 1.0,
             linear_attenuation: 0.1,
             quadratic_attenuation: 0.02,
-            ..Light::positional(Vec3::new(2.0, -1.0, 1.0))
+            ..Light::point(Vec3::new(2.0, -1.0, 1.0), Vec4::ONE)
         },
         Light {
             diffuse: rgb(-0.3, 0.5, 0.5),
             specular: rgb(0.5, 0.5, 1.5),
             constant_attenuation: 0.5,
-            ..Light::positional(Vec3::new(0.0, 1.0, -6.0))
+            ..Light::point(Vec3::new(0.0, 1.0, -6.0), Vec4::ONE)
         },
     ];
     let positions: [Vec3; 8] = core::array::from_fn(|i| {

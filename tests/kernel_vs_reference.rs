@@ -146,11 +146,14 @@ proptest! {
 #[test]
 fn spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
     use gl_lighting::{Light, LightingState};
-    use glam::Vec3;
-    let mut light = Light::positional(Vec3::new(-7.061_396_6, 3.260_916_5, -1.204_769_6));
-    light.spot_cutoff = 30.0;
-    light.spot_exponent = 128.0;
-    light.spot_direction = Vec3::new(0.601_433_46, -0.775_599, -0.191_634_88);
+    use glam::{Vec3, Vec4};
+    let light = Light::spot(
+        Vec3::new(-7.061_396_6, 3.260_916_5, -1.204_769_6),
+        Vec3::new(0.601_433_46, -0.775_599, -0.191_634_88),
+        128.0,
+        30.0,
+        Vec4::ONE,
+    );
     let state = LightingState::with_lights([light]);
     let point = Point::new(
         Vec3::new(-4.440_605_6, -0.118_813_99, -2.039_832_8),
@@ -168,9 +171,10 @@ fn spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
 fn specular_at_a_normalized_highlight_peak_with_shininess_128() {
     use gl_lighting::{Light, LightingState};
     use glam::{Vec3, Vec4};
-    let mut state = LightingState::with_lights([Light::positional(Vec3::new(
-        -7.462_758, 5.409_089, 8.722_227,
-    ))]);
+    let mut state = LightingState::with_lights([Light::point(
+        Vec3::new(-7.462_758, 5.409_089, 8.722_227),
+        Vec4::ONE,
+    )]);
     state.material.specular = Vec4::ONE;
     state.material.shininess = 128.0;
     state.normalize = true;

@@ -312,8 +312,11 @@ fn front_color(shader: &Shader, v: Vec3, n: Vec3) -> (Vec4, Vec4) {
 /// At d = 1.9e19, d² = 3.6e38 overflows, VP normalizes to zero, and only 0.04 remains.
 #[test]
 fn a_positional_light_stops_reaching_points_where_the_squared_distance_overflows() {
-    let shader = Shader::new(&LightingState::with_lights([Light::positional(Vec3::ZERO)]))
-        .expect("a valid state");
+    let shader = Shader::new(&LightingState::with_lights([Light::point(
+        Vec3::ZERO,
+        Vec4::ONE,
+    )]))
+    .expect("a valid state");
     for (d, expected) in [
         (1.0, 0.84),
         (1e18, 0.84),
@@ -525,7 +528,7 @@ fn an_overflowing_unclamped_sum_saturates_at_f32_max() {
 /// by a masked 1/|v| alone, so inf · 0 made its n·VP and |h| NaN.
 #[test]
 fn an_overflowing_point_to_light_vector_normalizes_to_zero() {
-    let state = LightingState::with_lights([Light::positional(Vec3::new(2e38, 0.0, 0.0))]);
+    let state = LightingState::with_lights([Light::point(Vec3::new(2e38, 0.0, 0.0), Vec4::ONE)]);
     let shader = Shader::new(&state).expect("a valid state");
     let v = Vec3::new(-2e38, 0.0, 0.0);
     let batch = PointBatch::from([Point::new(v, Vec3::X); 8]);
@@ -554,7 +557,7 @@ fn the_verify_rules_hold_for_huge_normals() {
         let vp = direction.normalize();
         let n_dot_vp = (scale * (vp.x + vp.y + vp.z)).min(FACTOR_LIMIT);
         let k = (0.5 / f64::from(n_dot_vp)).sqrt() as f32;
-        let mut light = Light::directional(direction);
+        let mut light = Light::directional(direction, Vec4::ONE);
         light.diffuse = Vec4::new(k, k, k, 1.0);
         light.specular = Vec4::ZERO;
         let mut state = LightingState::with_lights([light]);

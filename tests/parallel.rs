@@ -46,7 +46,7 @@ fn full_state() -> LightingState {
             spot_exponent: 2.0 * i as f32,
             linear_attenuation: 0.05,
             quadratic_attenuation: 0.01,
-            ..Light::positional(position)
+            ..Light::point(position, Vec4::ONE)
         }
     }));
     state.light_model.local_viewer = true;

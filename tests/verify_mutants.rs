@@ -180,7 +180,7 @@ fn a_wrong_attenuation_is_caught() {
 fn a_missing_specular_gate_is_caught() {
     // Light from +x, viewer at +z: for n = (-0.6, 0, 0.8), n.VP = -0.6 < 0 but
     // n.ĥ = n.(1, 0, 1)/sqrt 2 = 0.14 > 0, so without the gate specular leaks in.
-    let mut state = LightingState::with_lights([Light::directional(Vec3::X)]);
+    let mut state = LightingState::with_lights([Light::directional(Vec3::X, Vec4::ONE)]);
     state.material = Material {
         shininess: 1.0,
         ..matte()
@@ -197,7 +197,7 @@ fn zero_to_the_zero_taken_as_zero_is_caught() {
     // Shininess 0: light along +x, viewer at +z, so ĥ = (1, 0, 1)/√2 with equal x and z in
     // f32 too. The normal (1, 0, -1) has n.ĥ = 0 exactly and n.VP = 1 > 0, so the specular
     // coefficient is 0^0 = 1: full specular 0.5 on top of diffuse 0.5 and ambient 0.04.
-    let mut state = LightingState::with_lights([Light::directional(Vec3::X)]);
+    let mut state = LightingState::with_lights([Light::directional(Vec3::X, Vec4::ONE)]);
     state.material = Material {
         shininess: 0.0,
         ..matte()

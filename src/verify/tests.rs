@@ -14,7 +14,7 @@ use glam::{Vec3, Vec4};
 /// terms are: att 1, spot 1, f 1, ambient 0 (light 0's ambient is black), diffuse
 /// 1 · 0.8 = 0.8, specular 1^10 · 1 = 1; base = 0.2 · 0.2 = 0.04.
 fn lit() -> (LightingState, Point) {
-    let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
+    let mut state = LightingState::with_lights([Light::directional(Vec3::Z, Vec4::ONE)]);
     state.material.specular = Vec4::ONE;
     state.material.shininess = 10.0;
     (state, Point::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z))
@@ -148,7 +148,7 @@ fn power_terms_widen_with_the_exponent() {
 /// n = (tilt, 0, 1), so the reference's n.VP is exactly `tilt`; the specular base is
 /// n.ĥ = (tilt + 1)/√2 with h = (1, 0, 1), so specular = 0.707 (shininess 1).
 fn grazing(tilt: f32) -> (LightingState, Point) {
-    let mut state = LightingState::with_lights([Light::directional(Vec3::X)]);
+    let mut state = LightingState::with_lights([Light::directional(Vec3::X, Vec4::ONE)]);
     state.material.specular = Vec4::ONE;
     state.material.shininess = 1.0;
     (
@@ -210,7 +210,7 @@ fn the_cone_step_is_accepted_only_within_epsilon() {
     // and diffuse 0.8 where it does not.
     let (sin, cos) = 60f32.to_radians().sin_cos();
     for (cutoff, accepted) in [(60.0, true), (60.1, false)] {
-        let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
+        let mut state = LightingState::with_lights([Light::directional(Vec3::Z, Vec4::ONE)]);
         state.lights[0].spot_cutoff = cutoff;
         state.lights[0].spot_direction = Vec3::new(sin, 0.0, -cos);
         let p = Point::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z);
@@ -244,7 +244,7 @@ fn the_zero_vector_step_is_accepted_only_at_the_threshold() {
     // x = sqrt(f32::MIN_POSITIVE) = 1.0842022e-19 the point is at the zero-vector
     // step; at 2x it is not (|VP|² = 4 MIN_POSITIVE), and VP is well defined.
     for (x, accepted) in [(1.084_202_2e-19f32, true), (2.2e-19, false)] {
-        let state = LightingState::with_lights([Light::positional(Vec3::ZERO)]);
+        let state = LightingState::with_lights([Light::point(Vec3::ZERO, Vec4::ONE)]);
         let p = Point::new(Vec3::new(x, 0.0, 0.0), Vec3::NEG_X);
         let mut other = terms(&state, &p);
         other.front.lights[0].n_dot_vp = 0.25;
@@ -266,7 +266,8 @@ fn the_halfway_tolerance_grows_like_one_over_its_length() {
     // Local viewer, a light at (0, 0, -10) behind the point (0, 0, -5): VP = (0, 0, -1)
     // and VP_e = (0, 0, 1) cancel exactly, |h| = 0, and ĥ is undefined: any n.ĥ in
     // [0, |n|] is correct (the reference says 0).
-    let mut state = LightingState::with_lights([Light::positional(Vec3::new(0.0, 0.0, -10.0))]);
+    let mut state =
+        LightingState::with_lights([Light::point(Vec3::new(0.0, 0.0, -10.0), Vec4::ONE)]);
     state.light_model.local_viewer = true;
     let p = Point::new(Vec3::new(0.0, 0.0, -5.0), Vec3::X);
     let mut other = terms(&state, &p);
@@ -457,8 +458,8 @@ fn scene_outputs_compare_through_the_serde_wrapper() {
 /// with separate specular, so that all six outputs differ.
 fn busy_batch() -> (LightingState, [Point; LANES]) {
     let mut state = LightingState::with_lights([
-        Light::directional(Vec3::new(0.0, 0.6, 0.8)),
-        Light::positional(Vec3::new(1.0, 2.0, 0.0)),
+        Light::directional(Vec3::new(0.0, 0.6, 0.8), Vec4::ONE),
+        Light::point(Vec3::new(1.0, 2.0, 0.0), Vec4::ONE),
     ]);
     state.material.specular = Vec4::splat(0.5);
     state.material.shininess = 12.0;
