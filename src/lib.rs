@@ -45,6 +45,7 @@
 //!   bit-for-bit the single-threaded result.
 //! - `strategies` (feature `proptest`): proptest strategies for valid lighting states and
 //!   for the points where the equation is delicate.
+//! - [`Error`]: every error type above in one, for `?` (each converts with `From`).
 //!
 //! Features: `serde` (default) for `scene` and the state types' `Serialize` /
 //! `Deserialize`; `rayon` for `parallel`; `proptest` for `strategies`.
@@ -100,6 +101,7 @@
 //! assert_eq!(lit.front.color, Vec4::new(1.0, 0.0, 0.0, 1.0));
 //!
 //! // The SIMD path, any number of points: n.VP = cos 60° = 0.5 for the tilted normal.
+//! // Each part has its own error type; all convert into gl_lighting::Error for `?`.
 //! let shader = Shader::new(&state)?;
 //! let positions = [Vec3::new(0.0, 0.0, -5.0); 3];
 //! let tilted = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
@@ -109,7 +111,7 @@
 //! assert_eq!(colors[0], Vec4::new(1.0, 0.0, 0.0, 1.0));
 //! assert!((colors[1].x - 0.5).abs() < 1e-6);
 //! assert_eq!(colors[2], Vec4::new(0.0, 0.0, 0.0, 1.0)); // facing away: black, alpha 1
-//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! # Ok::<(), gl_lighting::Error>(())
 //! ```
 //!
 //! ## Speed
@@ -127,6 +129,7 @@
 
 mod batch;
 pub mod drivers;
+mod error;
 mod kernel;
 #[cfg(feature = "rayon")]
 pub mod parallel;
@@ -148,6 +151,7 @@ pub use drivers::{
 };
 #[doc(hidden)]
 pub use drivers::{BuiltinSource, BuiltinTarget};
+pub use error::Error;
 pub use glam;
 pub use kernel::backend::{Backend, BackendError};
 pub use shader::{Shader, instruction_set};
