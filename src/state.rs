@@ -488,6 +488,23 @@ impl fmt::Display for FieldPath<'_> {
     }
 }
 
+/// A rejected number as the message writes it. `{}` writes out every digit of a very large
+/// or very small f32 (`340282350000000000000000000000000000000`); those are written in
+/// exponent form instead (`3.4028235e38`), the shortest that reads back as the same f32, as
+/// a scene file would write them.
+struct Number(f32);
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude.is_finite() && magnitude != 0.0 && !(1e-4..1e16).contains(&magnitude) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 #[cold]
 fn error(field: &FieldPath<'_>, value: impl fmt::Display, kind: StateErrorKind) -> StateError {
     StateError {
@@ -501,7 +518,7 @@ fn check_finite(field: &FieldPath<'_>, value: f32) -> Result<(), StateError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(error(field, value, StateErrorKind::NotFinite))
+        Err(error(field, Number(value), StateErrorKind::NotFinite))
     }
 }
 
@@ -529,7 +546,7 @@ fn check_0_128(field: &FieldPath<'_>, value: f32) -> Result<(), StateError> {
     if (0.0..=128.0).contains(&value) {
         Ok(())
     } else {
-        Err(error(field, value, StateErrorKind::OutOfRange))
+        Err(error(field, Number(value), StateErrorKind::OutOfRange))
     }
 }
 
@@ -553,7 +570,7 @@ fn check_light(path: &FieldPath<'_>, l: &Light) -> Result<(), StateError> {
     if !((0.0..=90.0).contains(&l.spot_cutoff) || l.spot_cutoff == 180.0) {
         return Err(error(
             &cutoff_field,
-            l.spot_cutoff,
+            Number(l.spot_cutoff),
             StateErrorKind::BadSpotCutoff,
         ));
     }
@@ -566,7 +583,11 @@ fn check_light(path: &FieldPath<'_>, l: &Light) -> Result<(), StateError> {
         let field = path.member(name);
         check_finite(&field, value)?;
         if value < 0.0 {
-            return Err(error(&field, value, StateErrorKind::NegativeAttenuation));
+            return Err(error(
+                &field,
+                Number(value),
+                StateErrorKind::NegativeAttenuation,
+            ));
         }
     }
     if !l.is_directional() && k.iter().all(|&(_, v)| v == 0.0) {
@@ -747,6 +768,27 @@ mod tests {
         assert_eq!(
             rejected(|s| s.lights[0].spot_cutoff = f32::NAN),
             "lights[0].spot_cutoff: NaN is not a finite number"
+        );
+        // Very large and very small numbers in exponent form, not digit by digit.
+        assert_eq!(
+            rejected(|s| s.material.shininess = f32::MAX),
+            "material.shininess: 3.4028235e38 is not in [0, 128]"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[2].quadratic_attenuation = -1e-30),
+            "lights[2].quadratic_attenuation: -1e-30 is negative"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[1].spot_cutoff = 1e16),
+            "lights[1].spot_cutoff: 1e16 is not in [0, 90] and is not 180"
+        );
+        assert_eq!(
+            rejected(|s| s.lights[1].spot_cutoff = 9.9e15),
+            "lights[1].spot_cutoff: 9900000000000000 is not in [0, 90] and is not 180"
+        );
+        assert_eq!(
+            rejected(|s| s.material.shininess = -0.0001),
+            "material.shininess: -0.0001 is not in [0, 128]"
         );
     }
 
