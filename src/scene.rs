@@ -17,13 +17,67 @@ use crate::state::{
 };
 use core::fmt;
 use glam::{Vec3, Vec4};
+use serde::de::{self, MapAccess, Visitor, value::MapAccessDeserializer};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// A number of the format, read as an f32. serde's own `f32` rounds a number beyond
+/// `f32::MAX` to infinity, which validation would then report as `inf` rather than as the
+/// number in the file; this rejects it where it is read, with its path. JSON has no NaN or
+/// infinity, so every number read from a JSON scene is finite.
+#[derive(Clone, Copy, Default)]
+struct F32(f32);
+
+impl Serialize for F32 {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_f32(self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for F32 {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct F32Visitor;
+        impl Visitor<'_> for F32Visitor {
+            type Value = F32;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("f32")
+            }
+            fn visit_f32<E: de::Error>(self, v: f32) -> Result<F32, E> {
+                Ok(F32(v))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<F32, E> {
+                let rounded = v as f32;
+                if rounded.is_infinite() && v.is_finite() {
+                    // `{:e}` is the shortest form that reads back as `v`: what the file
+                    // says, also for a number written out in full.
+                    Err(E::custom(format_args!("{v:e} is out of range for f32")))
+                } else {
+                    Ok(F32(rounded))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<F32, E> {
+                Ok(F32(v as f32))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<F32, E> {
+                Ok(F32(v as f32))
+            }
+        }
+        deserializer.deserialize_f32(F32Visitor)
+    }
+}
+
+fn to_f32s<const N: usize>(a: [F32; N]) -> [f32; N] {
+    a.map(|x| x.0)
+}
+
+fn from_f32s<const N: usize>(a: [f32; N]) -> [F32; N] {
+    a.map(F32)
+}
 
 #[derive(Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, expecting = "a light_model object")]
 struct LightModelDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
-    ambient: Option<[f32; 4]>,
+    ambient: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     local_viewer: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -36,40 +90,40 @@ struct LightModelDoc {
 #[serde(deny_unknown_fields, expecting = "a material object")]
 struct MaterialDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
-    ambient: Option<[f32; 4]>,
+    ambient: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    diffuse: Option<[f32; 4]>,
+    diffuse: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    specular: Option<[f32; 4]>,
+    specular: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    emission: Option<[f32; 4]>,
+    emission: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    shininess: Option<f32>,
+    shininess: Option<F32>,
 }
 
 #[derive(Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, expecting = "a light object")]
 struct LightDoc {
     #[serde(skip_serializing_if = "Option::is_none")]
-    ambient: Option<[f32; 4]>,
+    ambient: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    diffuse: Option<[f32; 4]>,
+    diffuse: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    specular: Option<[f32; 4]>,
+    specular: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    position: Option<[f32; 4]>,
+    position: Option<[F32; 4]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    spot_direction: Option<[f32; 3]>,
+    spot_direction: Option<[F32; 3]>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    spot_exponent: Option<f32>,
+    spot_exponent: Option<F32>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    spot_cutoff: Option<f32>,
+    spot_cutoff: Option<F32>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    constant_attenuation: Option<f32>,
+    constant_attenuation: Option<F32>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    linear_attenuation: Option<f32>,
+    linear_attenuation: Option<F32>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    quadratic_attenuation: Option<f32>,
+    quadratic_attenuation: Option<F32>,
 }
 
 #[derive(Serialize, Deserialize, Clone, Copy)]
@@ -125,19 +179,23 @@ struct StateDoc {
 #[serde(deny_unknown_fields, expecting = "a vertex object")]
 struct VertexDoc {
     #[serde(default)]
-    position: [f32; 3],
+    position: [F32; 3],
     #[serde(default = "default_normal")]
-    normal: [f32; 3],
+    normal: [F32; 3],
     #[serde(skip_serializing_if = "Option::is_none")]
-    color: Option<[f32; 4]>,
+    color: Option<[F32; 4]>,
 }
 
-fn default_normal() -> [f32; 3] {
-    [0.0, 0.0, 1.0]
+fn default_normal() -> [F32; 3] {
+    from_f32s([0.0, 0.0, 1.0])
 }
 
-fn v4(a: Option<[f32; 4]>, default: Vec4) -> Vec4 {
-    a.map_or(default, Vec4::from_array)
+fn v4(a: Option<[F32; 4]>, default: Vec4) -> Vec4 {
+    a.map_or(default, |a| Vec4::from_array(to_f32s(a)))
+}
+
+fn num(a: Option<F32>, default: f32) -> f32 {
+    a.map_or(default, |x| x.0)
 }
 
 impl LightModelDoc {
@@ -157,7 +215,7 @@ impl LightModelDoc {
 
     fn from_state(m: &LightModel) -> Self {
         Self {
-            ambient: Some(m.ambient.to_array()),
+            ambient: Some(from_f32s(m.ambient.to_array())),
             local_viewer: Some(m.local_viewer),
             two_side: Some(m.two_side),
             separate_specular: Some(m.separate_specular()),
@@ -172,17 +230,17 @@ impl MaterialDoc {
             diffuse: v4(self.diffuse, d.diffuse),
             specular: v4(self.specular, d.specular),
             emission: v4(self.emission, d.emission),
-            shininess: self.shininess.unwrap_or(d.shininess),
+            shininess: num(self.shininess, d.shininess),
         }
     }
 
     fn from_state(m: &Material) -> Self {
         Self {
-            ambient: Some(m.ambient.to_array()),
-            diffuse: Some(m.diffuse.to_array()),
-            specular: Some(m.specular.to_array()),
-            emission: Some(m.emission.to_array()),
-            shininess: Some(m.shininess),
+            ambient: Some(from_f32s(m.ambient.to_array())),
+            diffuse: Some(from_f32s(m.diffuse.to_array())),
+            specular: Some(from_f32s(m.specular.to_array())),
+            emission: Some(from_f32s(m.emission.to_array())),
+            shininess: Some(F32(m.shininess)),
         }
     }
 }
@@ -196,29 +254,27 @@ impl LightDoc {
             position: v4(self.position, d.position),
             spot_direction: self
                 .spot_direction
-                .map_or(d.spot_direction, Vec3::from_array),
-            spot_exponent: self.spot_exponent.unwrap_or(d.spot_exponent),
-            spot_cutoff: self.spot_cutoff.unwrap_or(d.spot_cutoff),
-            constant_attenuation: self.constant_attenuation.unwrap_or(d.constant_attenuation),
-            linear_attenuation: self.linear_attenuation.unwrap_or(d.linear_attenuation),
-            quadratic_attenuation: self
-                .quadratic_attenuation
-                .unwrap_or(d.quadratic_attenuation),
+                .map_or(d.spot_direction, |a| Vec3::from_array(to_f32s(a))),
+            spot_exponent: num(self.spot_exponent, d.spot_exponent),
+            spot_cutoff: num(self.spot_cutoff, d.spot_cutoff),
+            constant_attenuation: num(self.constant_attenuation, d.constant_attenuation),
+            linear_attenuation: num(self.linear_attenuation, d.linear_attenuation),
+            quadratic_attenuation: num(self.quadratic_attenuation, d.quadratic_attenuation),
         }
     }
 
     fn from_state(l: &Light) -> Self {
         Self {
-            ambient: Some(l.ambient.to_array()),
-            diffuse: Some(l.diffuse.to_array()),
-            specular: Some(l.specular.to_array()),
-            position: Some(l.position.to_array()),
-            spot_direction: Some(l.spot_direction.to_array()),
-            spot_exponent: Some(l.spot_exponent),
-            spot_cutoff: Some(l.spot_cutoff),
-            constant_attenuation: Some(l.constant_attenuation),
-            linear_attenuation: Some(l.linear_attenuation),
-            quadratic_attenuation: Some(l.quadratic_attenuation),
+            ambient: Some(from_f32s(l.ambient.to_array())),
+            diffuse: Some(from_f32s(l.diffuse.to_array())),
+            specular: Some(from_f32s(l.specular.to_array())),
+            position: Some(from_f32s(l.position.to_array())),
+            spot_direction: Some(from_f32s(l.spot_direction.to_array())),
+            spot_exponent: Some(F32(l.spot_exponent)),
+            spot_cutoff: Some(F32(l.spot_cutoff)),
+            constant_attenuation: Some(F32(l.constant_attenuation)),
+            linear_attenuation: Some(F32(l.linear_attenuation)),
+            quadratic_attenuation: Some(F32(l.quadratic_attenuation)),
         }
     }
 }
@@ -408,9 +464,38 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+/// A document whose top level must be a JSON object. serde's derived structs also accept an
+/// array of their fields in order, so `[{...}]` would read as a scene whose `light_model` is
+/// `{...}`, and its errors would point inside that misreading.
+struct TopLevel<T>(T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for TopLevel<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct ObjectVisitor<T>(core::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for ObjectVisitor<T> {
+            type Value = T;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a JSON object at the top level")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+                T::deserialize(MapAccessDeserializer::new(map))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, _: A) -> Result<T, A::Error> {
+                Err(de::Error::custom(
+                    "the top level is an array, but must be a JSON object",
+                ))
+            }
+        }
+        deserializer
+            .deserialize_any(ObjectVisitor(core::marker::PhantomData))
+            .map(TopLevel)
+    }
+}
+
+/// Reads one JSON object, and nothing after it.
 fn parse<'a, T: Deserialize<'a>>(json: &'a str) -> Result<T, SceneError> {
     let de = &mut serde_json::Deserializer::from_str(json);
-    let value: T = serde_path_to_error::deserialize(de).map_err(|e| {
+    let TopLevel(value) = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         SceneError::Parse(if path == "." || path.is_empty() {
@@ -418,6 +503,13 @@ fn parse<'a, T: Deserialize<'a>>(json: &'a str) -> Result<T, SceneError> {
         } else {
             format!("{path}: {inner}")
         })
+    })?;
+    de.end().map_err(|e| {
+        SceneError::Parse(format!(
+            "unexpected data after the JSON object at line {} column {}",
+            e.line(),
+            e.column()
+        ))
     })?;
     Ok(value)
 }
@@ -429,27 +521,13 @@ impl Scene {
         let state = doc.to_state();
         state.validate().map_err(SceneError::Invalid)?;
         let mut vertices = Vec::with_capacity(doc.vertices.as_ref().map_or(0, Vec::len));
+        // The numbers are finite: `F32` rejects what overflows, JSON cannot write the rest.
         for (i, v) in doc.vertices.iter().flatten().enumerate() {
             let vertex = SceneVertex {
-                position: Vec3::from_array(v.position),
-                normal: Vec3::from_array(v.normal),
-                color: v.color.map(Vec4::from_array),
+                position: Vec3::from_array(to_f32s(v.position)),
+                normal: Vec3::from_array(to_f32s(v.normal)),
+                color: v.color.map(|c| Vec4::from_array(to_f32s(c))),
             };
-            let numbers = vertex
-                .position
-                .to_array()
-                .into_iter()
-                .chain(vertex.normal.to_array())
-                .chain(vertex.color.map(|c| c.to_array()).into_iter().flatten());
-            if numbers.clone().any(|x| !x.is_finite()) {
-                let bad = numbers
-                    .into_iter()
-                    .find(|x| !x.is_finite())
-                    .unwrap_or(f32::NAN);
-                return Err(SceneError::Parse(format!(
-                    "vertices[{i}]: {bad} is not a finite number"
-                )));
-            }
             if state.color_material.is_some() && vertex.color.is_none() {
                 return Err(SceneError::MissingColor { vertex: i });
             }
@@ -465,9 +543,9 @@ impl Scene {
                 self.vertices
                     .iter()
                     .map(|v| VertexDoc {
-                        position: v.position.to_array(),
-                        normal: v.normal.to_array(),
-                        color: v.color.map(|c| c.to_array()),
+                        position: from_f32s(v.position.to_array()),
+                        normal: from_f32s(v.normal.to_array()),
+                        color: v.color.map(|c| from_f32s(c.to_array())),
                     })
                     .collect(),
             ),
@@ -580,6 +658,76 @@ mod tests {
             .map(|n| reference::shade(&state, Vec3::new(0.0, 0.0, -3.0), n))
             .to_vec();
         ShadeOutput::from_shaded(&state, &shaded)
+    }
+
+    fn rejected(json: &str) -> String {
+        Scene::from_json(json).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_number_beyond_f32_is_reported_as_written_where_it_is() {
+        assert_eq!(
+            rejected(r#"{"material": {"shininess": 1e40}}"#),
+            "material.shininess: 1e40 is out of range for f32 at line 1 column 31"
+        );
+        // Written out in full, it is reported in the shortest form that reads back.
+        assert_eq!(
+            rejected(
+                r#"{"lights": [{}, {"spot_cutoff": -400000000000000000000000000000000000000}]}"#
+            ),
+            "lights[1].spot_cutoff: -4e38 is out of range for f32 at line 1 column 72"
+        );
+        assert_eq!(
+            rejected(r#"{"vertices": [{"normal": [1e40, 0, 0]}]}"#),
+            "vertices[0].normal[0]: 1e40 is out of range for f32 at line 1 column 30"
+        );
+        assert_eq!(
+            rejected(r#"{"vertices": [{}, {"color": [0, 0, 0, -3.5e38]}]}"#),
+            "vertices[1].color[3]: -3.5e38 is out of range for f32 at line 1 column 45"
+        );
+        // f32::MAX and what rounds to it are numbers like any other, checked by validation.
+        assert_eq!(
+            rejected(r#"{"material": {"shininess": 3.40282356e38}}"#),
+            "material.shininess: 3.4028235e38 is not in [0, 128]"
+        );
+        let scene = Scene::from_json(r#"{"vertices": [{"position": [3.4028235e38, 0, 0]}]}"#);
+        assert_eq!(scene.unwrap().vertices[0].position.x, f32::MAX);
+    }
+
+    #[test]
+    fn anything_after_the_scene_is_an_error() {
+        assert_eq!(
+            rejected(r#"{"vertices": []} xyz"#),
+            "unexpected data after the JSON object at line 1 column 18"
+        );
+        assert_eq!(
+            rejected("{}\n{}"),
+            "unexpected data after the JSON object at line 2 column 1"
+        );
+        assert!(Scene::from_json("  {\"vertices\": []}\n\n").is_ok());
+    }
+
+    #[test]
+    fn the_top_level_must_be_an_object() {
+        assert_eq!(
+            rejected(r#"[{"ambient": [1, 1, 1, 1]}]"#),
+            "the top level is an array, but must be a JSON object at line 1 column 1"
+        );
+        assert_eq!(
+            rejected(r#""scene""#),
+            "invalid type: string \"scene\", expected a JSON object at the top level at line 1 column 7"
+        );
+        assert_eq!(
+            ShadeOutput::from_json("[[[1, 0, 0, 1]]]")
+                .unwrap_err()
+                .to_string(),
+            "the top level is an array, but must be a JSON object at line 1 column 1"
+        );
+        // Objects below the top level keep their own names in errors.
+        assert_eq!(
+            rejected(r#"{"light_model": 5}"#),
+            "light_model: invalid type: integer `5`, expected a light_model object at line 1 column 17"
+        );
     }
 
     #[test]
