@@ -17,6 +17,7 @@
 use gl_lighting::scene::{Scene, ShadeOutput};
 use gl_lighting::{AosPoints, ColorOutput, Outputs, Shader, reference, verify};
 use glam::Vec4;
+use std::io::Write;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: shade SCENE.json [--path simd|reference] [-o OUT.json] | \
@@ -30,6 +31,7 @@ enum Path {
 }
 
 enum Command {
+    Help,
     Shade {
         scene: String,
         path: Path,
@@ -72,7 +74,7 @@ fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Command, String>
             "--random-scene" => seed = Some(number("--random-scene", args.next())?),
             "--lights" => lights = Some(number("--lights", args.next())?),
             "--vertices" => vertices = number("--vertices", args.next())?,
-            "-h" | "--help" => return Err(USAGE.into()),
+            "-h" | "--help" => return Ok(Command::Help),
             s if s.starts_with('-') => return Err(format!("unknown option `{s}`; {USAGE}")),
             s => files.push(s.to_string()),
         }
@@ -165,7 +167,12 @@ fn read_scene(path: &str) -> Result<Scene, String> {
     Scene::from_json(&text).map_err(|e| format!("{path}: {e}"))
 }
 
-fn shade(scene_path: &str, path: Path, out: Option<&str>) -> Result<(), String> {
+fn shade(
+    scene_path: &str,
+    path: Path,
+    out: Option<&str>,
+    stdout: &mut dyn Write,
+) -> Result<(), String> {
     let scene = read_scene(scene_path)?;
     let output = match path {
         Path::Simd => shade_simd(&scene)?,
@@ -174,13 +181,19 @@ fn shade(scene_path: &str, path: Path, out: Option<&str>) -> Result<(), String> 
     let json = output.to_json();
     match out {
         Some(file) => std::fs::write(file, json).map_err(|e| format!("{file}: {e}"))?,
-        None => print!("{json}"),
+        None => write_out(stdout, &json)?,
     }
     Ok(())
 }
 
+fn write_out(stdout: &mut dyn Write, text: &str) -> Result<(), String> {
+    stdout
+        .write_all(text.as_bytes())
+        .map_err(|e| format!("stdout: {e}"))
+}
+
 /// Prints the verification report; `Ok(false)` on a real mismatch.
-fn compare(other_path: &str, scene_path: &str) -> Result<bool, String> {
+fn compare(other_path: &str, scene_path: &str, stdout: &mut dyn Write) -> Result<bool, String> {
     let scene = read_scene(scene_path)?;
     let text = std::fs::read_to_string(other_path).map_err(|e| format!("{other_path}: {e}"))?;
     let other = ShadeOutput::from_json(&text).map_err(|e| format!("{other_path}: {e}"))?;
@@ -192,7 +205,7 @@ fn compare(other_path: &str, scene_path: &str) -> Result<bool, String> {
         ));
     }
     let report = verify::compare_shade_output(&scene, &other);
-    print!("{report}");
+    write_out(stdout, &report.to_string())?;
     Ok(report.passed())
 }
 
@@ -240,28 +253,79 @@ fn random_scene(_: u64, _: Option<usize>, _: usize) -> Result<String, String> {
     Err("--random-scene needs the `proptest` feature: cargo run --all-features --example shade -- ...".into())
 }
 
-fn run() -> Result<bool, String> {
-    match parse_args(std::env::args().skip(1))? {
-        Command::Shade { scene, path, out } => shade(&scene, path, out.as_deref()).map(|()| true),
-        Command::Compare { other, scene } => compare(&other, &scene),
+/// Runs the command line; `Ok(false)` is a real mismatch of `--compare`.
+fn run(args: impl Iterator<Item = String>, stdout: &mut dyn Write) -> Result<bool, String> {
+    match parse_args(args)? {
+        // Asked for, so not an error: on stdout, exit 0 (as `render --help`).
+        Command::Help => write_out(stdout, &format!("{USAGE}\n")).map(|()| true),
+        Command::Shade { scene, path, out } => {
+            shade(&scene, path, out.as_deref(), stdout).map(|()| true)
+        }
+        Command::Compare { other, scene } => compare(&other, &scene, stdout),
         Command::RandomScene {
             seed,
             lights,
             vertices,
         } => {
-            print!("{}", random_scene(seed, lights, vertices)?);
+            write_out(stdout, &random_scene(seed, lights, vertices)?)?;
             Ok(true)
         }
     }
 }
 
+/// The exit code: 0 on success, 1 on a real mismatch, 2 on an error (after its message).
+fn exit_code(result: &Result<bool, String>) -> u8 {
+    match result {
+        Ok(true) => 0,
+        Ok(false) => 1,
+        Err(_) => 2,
+    }
+}
+
 fn main() -> ExitCode {
-    match run() {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(1),
-        Err(e) => {
-            eprintln!("shade: {e}");
-            ExitCode::from(2)
+    let result = run(std::env::args().skip(1), &mut std::io::stdout().lock());
+    if let Err(e) = &result {
+        eprintln!("shade: {e}");
+    }
+    ExitCode::from(exit_code(&result))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_with(args: &[&str]) -> (Result<bool, String>, String) {
+        let mut stdout = Vec::new();
+        let result = run(args.iter().map(|a| a.to_string()), &mut stdout);
+        (result, String::from_utf8(stdout).expect("UTF-8 output"))
+    }
+
+    #[test]
+    fn help_is_the_usage_on_stdout_and_exit_code_0() {
+        for flag in ["--help", "-h"] {
+            let (result, stdout) = run_with(&[flag]);
+            assert_eq!(result, Ok(true), "{flag}");
+            assert_eq!(exit_code(&result), 0);
+            assert_eq!(
+                stdout,
+                "usage: shade SCENE.json [--path simd|reference] [-o OUT.json] | \
+                 shade --compare OTHER.json SCENE.json | \
+                 shade --random-scene SEED [--lights N] [--vertices N]\n"
+            );
         }
+        // Help wins over whatever else is on the line, as with render.
+        assert_eq!(run_with(&["scene.json", "--help"]).0, Ok(true));
+    }
+
+    #[test]
+    fn bad_arguments_are_errors_with_exit_code_2_and_nothing_on_stdout() {
+        let (result, stdout) = run_with(&["--path", "gpu", "scene.json"]);
+        assert_eq!(
+            result,
+            Err("--path: unknown path `gpu` (simd or reference)".to_string())
+        );
+        assert_eq!(exit_code(&result), 2);
+        assert_eq!(stdout, "");
+        assert_eq!(run_with(&[]).0, Err(USAGE.to_string()));
     }
 }
