@@ -1,9 +1,13 @@
 //! Measures points per second against the number of lights, for the reference path and the
-//! SoA SIMD driver, and draws it as an SVG (docs/lights.svg).
+//! SoA SIMD driver, and draws it as an SVG.
 //!
 //! ```text
-//! RUSTFLAGS="-C target-cpu=native" cargo run --release --example plot_lights -- [OUT.svg]
+//! RUSTFLAGS="-C target-cpu=native" cargo run --release --example plot_lights -- [--out FILE.svg]
 //! ```
+//!
+//! The plot goes to `lights.svg` in the build's output directory (`target/release/` for the
+//! command above), so that a run never overwrites the committed `docs/lights.svg`; pass
+//! `--out docs/lights.svg` to replace that one.
 //!
 //! The lights are the first k lights of the `spot8` benchmark scenario (spotlights with
 //! attenuation, local viewer) and of `dir8` (directional lights, infinite viewer), k = 0..8,
@@ -13,7 +17,11 @@
 use gl_lighting::scenarios::ScenarioFile;
 use gl_lighting::{LightingState, Shader, SoaColorsMut, instruction_set, reference};
 use glam::Vec3;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::time::Instant;
+
+const USAGE: &str = "usage: plot_lights [--out FILE.svg]";
 
 const N: usize = 4096;
 
@@ -127,10 +135,46 @@ fn svg(series: &[(&str, &str, Vec<f64>)]) -> String {
     s + "</svg>\n"
 }
 
-fn main() {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "docs/lights.svg".into());
+/// The output file: `--out FILE`, else `lights.svg` in the directory of the build's output,
+/// found from the executable (`<target>/<profile>/examples/plot_lights`); `Ok(None)` asks
+/// for the usage message.
+fn parse_args(
+    mut args: impl Iterator<Item = String>,
+    exe: Option<&Path>,
+) -> Result<Option<PathBuf>, String> {
+    let mut out = None;
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "-h" | "--help" => return Ok(None),
+            "-o" | "--out" => {
+                out = Some(PathBuf::from(args.next().ok_or("--out needs a file name")?));
+            }
+            other => return Err(format!("unexpected argument `{other}`; {USAGE}")),
+        }
+    }
+    match out {
+        Some(out) => Ok(Some(out)),
+        None => exe
+            .and_then(Path::parent)
+            .and_then(Path::parent)
+            .map(|profile_dir| Some(profile_dir.join("lights.svg")))
+            .ok_or_else(|| "cannot find the build's output directory: give --out FILE".into()),
+    }
+}
+
+fn main() -> ExitCode {
+    let exe = std::env::current_exe().ok();
+    let out = match parse_args(std::env::args().skip(1), exe.as_deref()) {
+        Ok(Some(out)) => out,
+        Ok(None) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("plot_lights: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let file = ScenarioFile::from_json(include_str!("../benches/scenarios.json"))
         .expect("the bundled scenario file loads");
     let spot = measure(&file, "spot8");
@@ -145,10 +189,47 @@ fn main() {
         ("reference, spot8", "#d62728", column(&spot, false)),
     ]);
     match std::fs::write(&out, chart) {
-        Ok(()) => println!("wrote {out}"),
-        Err(e) => {
-            eprintln!("plot_lights: {out}: {e}");
-            std::process::exit(2);
+        Ok(()) => {
+            println!("wrote {}", out.display());
+            ExitCode::SUCCESS
         }
+        Err(e) => {
+            eprintln!("plot_lights: {}: {e}", out.display());
+            ExitCode::from(2)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Option<PathBuf>, String> {
+        let exe = Path::new("target/release/examples/plot_lights");
+        parse_args(args.iter().map(|a| a.to_string()), Some(exe))
+    }
+
+    #[test]
+    fn the_plot_goes_to_the_build_directory_unless_told_otherwise() {
+        assert_eq!(
+            parse(&[]),
+            Ok(Some(PathBuf::from("target/release/lights.svg")))
+        );
+        assert_eq!(
+            parse(&["--out", "docs/lights.svg"]),
+            Ok(Some(PathBuf::from("docs/lights.svg")))
+        );
+        assert_eq!(parse(&["-h"]), Ok(None));
+        assert_eq!(
+            parse(&["docs/lights.svg"]),
+            Err(
+                "unexpected argument `docs/lights.svg`; usage: plot_lights [--out FILE.svg]".into()
+            )
+        );
+        assert_eq!(parse(&["--out"]), Err("--out needs a file name".into()));
+        assert_eq!(
+            parse_args(std::iter::empty(), None),
+            Err("cannot find the build's output directory: give --out FILE".into())
+        );
     }
 }
