@@ -45,9 +45,28 @@
 //!   bit-for-bit the single-threaded result.
 //! - `strategies` (feature `proptest`): proptest strategies for valid lighting states and
 //!   for the points where the equation is delicate.
+//! - [`Error`]: every error type above in one, for `?` (each converts with `From`).
 //!
 //! Features: `serde` (default) for `scene` and the state types' `Serialize` /
 //! `Deserialize`; `rayon` for `parallel`; `proptest` for `strategies`.
+//!
+//! ## Dependencies in the public API
+//!
+//! [`glam`]'s vectors and matrices are in almost every signature, and [`wide`]'s [`f32x8`]
+//! is the lane type of the batch types ([`Vec3x8`], [`ColorX8`]), so both crates are part of
+//! this crate's public API. Both are re-exported, as `gl_lighting::glam` and
+//! `gl_lighting::wide`, so that code can name exactly the versions this crate uses without
+//! depending on them itself:
+//!
+//! | crate | supported versions |
+//! | --- | --- |
+//! | `glam` | 0.34, from 0.34.3 (`>= 0.34.3, < 0.35`) |
+//! | `wide` | 1, from 1.7.1 (`>= 1.7.1, < 2`) |
+//!
+//! Moving to a semver-incompatible version of either (glam 0.35, wide 2) is a breaking
+//! release of this crate. The same holds, with their features, for `serde` 1 (the state
+//! types' `Serialize` / `Deserialize`), `rayon` 1 and `proptest` 1 (the types of
+//! `strategies`).
 //!
 //! ## Where to change what
 //!
@@ -66,11 +85,11 @@
 //! ## Example
 //!
 //! ```
+//! use gl_lighting::glam::{Vec3, Vec4};
 //! use gl_lighting::{reference, Light, LightingState, Material, Shader};
-//! use glam::{Vec3, Vec4};
 //!
 //! // One white directional light from +z, a red diffuse material, no scene ambient.
-//! let mut state = LightingState::with_lights([Light::directional(Vec3::Z)]);
+//! let mut state = LightingState::with_lights([Light::directional(Vec3::Z, Vec4::ONE)]);
 //! state.light_model.ambient = Vec4::ZERO;
 //! state.material = Material {
 //!     diffuse: Vec4::new(1.0, 0.0, 0.0, 1.0),
@@ -82,6 +101,7 @@
 //! assert_eq!(lit.front.color, Vec4::new(1.0, 0.0, 0.0, 1.0));
 //!
 //! // The SIMD path, any number of points: n.VP = cos 60° = 0.5 for the tilted normal.
+//! // Each part has its own error type; all convert into gl_lighting::Error for `?`.
 //! let shader = Shader::new(&state)?;
 //! let positions = [Vec3::new(0.0, 0.0, -5.0); 3];
 //! let tilted = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
@@ -91,7 +111,7 @@
 //! assert_eq!(colors[0], Vec4::new(1.0, 0.0, 0.0, 1.0));
 //! assert!((colors[1].x - 0.5).abs() < 1e-6);
 //! assert_eq!(colors[2], Vec4::new(0.0, 0.0, 0.0, 1.0)); // facing away: black, alpha 1
-//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! # Ok::<(), gl_lighting::Error>(())
 //! ```
 //!
 //! ## Speed
@@ -105,9 +125,11 @@
 //! does not depend on the points.
 
 #![deny(missing_docs)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod batch;
 pub mod drivers;
+mod error;
 mod kernel;
 #[cfg(feature = "rayon")]
 pub mod parallel;
@@ -129,12 +151,15 @@ pub use drivers::{
 };
 #[doc(hidden)]
 pub use drivers::{BuiltinSource, BuiltinTarget};
+pub use error::Error;
+pub use glam;
 pub use kernel::backend::{Backend, BackendError};
 pub use shader::{Shader, instruction_set};
 pub use state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,
     Material, StateError, StateErrorKind,
 };
+pub use wide;
 pub use wide::f32x8;
 
 // The README's Rust examples are compiled and run as doctests.
