@@ -161,13 +161,23 @@ fn lanes_of(v: &[f32x8]) -> Vec<f32> {
     v.iter().flat_map(|v| v.to_array()).collect()
 }
 
-/// `$L` gives the bits `f32x8` gives for `$body` on every row of `$args`.
+/// `$L` gives the bits `f32x8` gives for `$body` on every row of `$args`. With a leading
+/// `arithmetic`, a NaN result only has to be a NaN: Rust leaves the sign and payload of an
+/// arithmetic operation's NaN unspecified, and LLVM may commute `x + y` or `x * y`, which on
+/// x86 changes which operand's NaN comes out (seen in the nightly AddressSanitizer build).
+/// The bitwise operations keep every bit, NaNs included.
 macro_rules! same_as_wide {
-    ($L:ty, $name:expr, $args:expr, |$($a:ident),*| $body:expr) => {{
+    (arithmetic $L:ty, $name:expr, $args:expr, |$($a:ident),*| $body:expr) => {
+        same_as_wide!(@ $L, $name, $args, true, |$($a),*| $body)
+    };
+    ($L:ty, $name:expr, $args:expr, |$($a:ident),*| $body:expr) => {
+        same_as_wide!(@ $L, $name, $args, false, |$($a),*| $body)
+    };
+    (@ $L:ty, $name:expr, $args:expr, $any_nan:expr, |$($a:ident),*| $body:expr) => {{
         let args = $args;
         let want = lanes_of(&apply::<f32x8, _>(&args, |[$($a),*]| $body));
         let got = apply::<$L, _>(&args, |[$($a),*]| $body);
-        each_lane($name, &args, &got, |i, _, got| same_bits(got, want[i], false));
+        each_lane($name, &args, &got, |i, _, got| same_bits(got, want[i], $any_nan));
     }};
 }
 
@@ -179,9 +189,9 @@ pub(super) fn check_exact_ops<L: Lanes>() {
     let one = || pack(rows::<1>(4096), b);
     let two = || pack(rows::<2>(8192), b);
 
-    same_as_wide!(L, "add", two(), |x, y| x + y);
-    same_as_wide!(L, "sub", two(), |x, y| x - y);
-    same_as_wide!(L, "mul", two(), |x, y| x * y);
+    same_as_wide!(arithmetic L, "add", two(), |x, y| x + y);
+    same_as_wide!(arithmetic L, "sub", two(), |x, y| x - y);
+    same_as_wide!(arithmetic L, "mul", two(), |x, y| x * y);
     same_as_wide!(L, "and", two(), |x, y| x & y);
     same_as_wide!(L, "neg", one(), |x| -x);
     same_as_wide!(L, "fast_max", two(), |x, y| Lanes::fast_max(x, y));
@@ -198,7 +208,7 @@ pub(super) fn check_exact_ops<L: Lanes>() {
         let mask = Lanes::simd_ge(x, Lanes::splat(0.0)) & Lanes::simd_eq(y, y);
         mask.select(y, -x)
     });
-    same_as_wide!(L, "sqrt", one(), |x| Lanes::sqrt(x));
+    same_as_wide!(arithmetic L, "sqrt", one(), |x| Lanes::sqrt(x));
     same_as_wide!(L, "exponent", one(), |x| Lanes::exponent_mantissa(x).0);
     same_as_wide!(L, "mantissa", one(), |x| Lanes::exponent_mantissa(x).1);
     same_as_wide!(L, "two_to_the on any bits", one(), |x| Lanes::two_to_the(x));
@@ -271,12 +281,12 @@ pub(super) fn check_estimates<L: Lanes>(bound: f64, wide_bits: bool) {
     }
     if wide_bits {
         same_as_wide!(
-            L,
+            arithmetic L,
             "recip_estimate",
             args.clone(),
             |x| Lanes::recip_estimate(x)
         );
-        same_as_wide!(L, "rsqrt_estimate", args, |x| Lanes::rsqrt_estimate(x));
+        same_as_wide!(arithmetic L, "rsqrt_estimate", args, |x| Lanes::rsqrt_estimate(x));
     }
 }
 
