@@ -517,6 +517,31 @@ impl ColorTarget for [[u8; 4]] {
     }
 }
 
+/// A `Vec` of colors is the slice it holds, so `&mut Vec<Vec4>` and `&mut Vec<[u8; 4]>`
+/// work wherever their slices do (a generic driver argument is not coerced to a slice).
+impl<T> ColorTarget for Vec<T>
+where
+    [T]: ColorTarget,
+{
+    fn len(&self) -> usize {
+        ColorTarget::len(self.as_slice())
+    }
+
+    fn check_len(&self, what: &'static str, n: usize) -> Result<(), ShadeError> {
+        ColorTarget::check_len(self.as_slice(), what, n)
+    }
+
+    #[inline(always)]
+    fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
+        ColorTarget::store(self.as_mut_slice(), start, count, c);
+    }
+
+    #[inline(always)]
+    fn builtin(&mut self) -> BuiltinTarget<'_> {
+        ColorTarget::builtin(self.as_mut_slice())
+    }
+}
+
 /// A set of color targets filled in one pass, each with the output it receives.
 pub struct Outputs<'a> {
     targets: Vec<(ColorOutput, Box<dyn ColorTarget + 'a>)>,

@@ -479,3 +479,44 @@ fn empty_input_is_fine_everywhere() {
     );
     assert_eq!(ColorTarget::len(&soa.target()), 0);
 }
+
+/// A `Vec` is an output like its slice. With no lights and GL's default material and light
+/// model, every point gets a_cm · a_cs = 0.2 · 0.2 = 0.04 and the diffuse alpha 1, which is
+/// RGBA8 (10, 10, 10, 255): 0.04 · 255 + 0.5 = 10.7.
+#[test]
+fn vecs_are_outputs() {
+    let shader = Shader::new(&LightingState::default()).expect("valid");
+    let vertices = vec![
+        Vertex {
+            position: [0.0, 0.0, -1.0],
+            normal: [0.0, 0.0, 1.0],
+        };
+        11
+    ];
+    let mut colors: Vec<Vec4> = vec![Vec4::splat(-1.0); 11];
+    shader
+        .shade(&vertices[..], &mut colors)
+        .expect("equal lengths");
+    for c in &colors {
+        assert!(
+            (*c - Vec4::new(0.04, 0.04, 0.04, 1.0)).abs().max_element() < 1e-7,
+            "{c}"
+        );
+    }
+    let mut bytes: Vec<[u8; 4]> = vec![[0; 4]; 11];
+    shader
+        .shade(&vertices[..], &mut bytes)
+        .expect("equal lengths");
+    assert_eq!(bytes, vec![[10, 10, 10, 255]; 11]);
+
+    let mut short: Vec<[u8; 4]> = vec![[0; 4]; 10];
+    assert_eq!(
+        shader.shade(&vertices[..], &mut short),
+        Err(ShadeError::LengthMismatch {
+            what: "output",
+            expected: 11,
+            found: 10
+        })
+    );
+    assert_eq!(short, vec![[0; 4]; 10], "nothing is written on an error");
+}
