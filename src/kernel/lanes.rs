@@ -40,6 +40,9 @@ pub(crate) trait Lanes:
     fn recip_estimate(self) -> Self;
     /// The hardware reciprocal square root estimate (about 12 bits).
     fn rsqrt_estimate(self) -> Self;
+    /// How many bits `rsqrt_estimate` gets right: 12 for `rsqrtps`, 14 for AVX-512's
+    /// `vrsqrt14ps`, which one Newton step takes to within float rounding.
+    const RSQRT_ESTIMATE_BITS: u32 = 12;
     /// For normal positive x: (biased exponent as a float, mantissa in [1, 2)).
     fn exponent_mantissa(self) -> (Self, Self);
     /// For `shifted` = n + 1.5·2²³ (n an integer in [-127, 128]): 2^n, with -127 giving 0
@@ -272,6 +275,7 @@ impl<L: Lanes> Lanes for Pair<L> {
         Pair(L::two_to_the(shifted.0), L::two_to_the(shifted.1))
     }
     const BATCHES: usize = 2 * L::BATCHES;
+    const RSQRT_ESTIMATE_BITS: u32 = L::RSQRT_ESTIMATE_BITS;
     #[inline(always)]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         Pair(

@@ -18,12 +18,17 @@ use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 /// One Newton step on the 12-bit estimate leaves an error of up to 2e-7 that is always
 /// negative (Newton converges from below here), so unit vectors would come out one or two ulps
 /// short, and a power like (n·ĥ)^128 amplifies a systematic bias. A second step, in
-/// correction form `y + y·(0.5 - 0.5·x·y²)`, removes it.
+/// correction form `y + y·(0.5 - 0.5·x·y²)`, removes it. AVX-512's 14-bit estimate needs
+/// only that second step: from 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding, and both ways
+/// measure the same worst case (1.09e-7, the backends' tests).
 #[inline(always)]
 pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
     let half_x = L::splat(0.5) * x;
-    let y = x.rsqrt_estimate();
-    let y = y * (half_x * y).mul_neg_add(y, L::splat(1.5));
+    let mut y = x.rsqrt_estimate();
+    // From 14 bits, the correction step alone leaves 1.5·2⁻²⁸ before rounding.
+    if L::RSQRT_ESTIMATE_BITS < 14 {
+        y = y * (half_x * y).mul_neg_add(y, L::splat(1.5));
+    }
     let correction = (half_x * y).mul_neg_add(y, L::splat(0.5));
     y.mul_add(correction, y)
 }
@@ -192,6 +197,17 @@ impl Exponent {
         }
     }
 
+    /// `x^s` for a cosine `x` (at most 1 plus rounding), with negative `x` flushed to 0
+    /// like small ones: the spot factor, whose power needs no saturation.
+    #[inline(always)]
+    pub(crate) fn pow_cosine<L: Lanes>(self, x: L) -> L {
+        match self {
+            Exponent::Zero => L::splat(1.0),
+            Exponent::Integer { n, floor } => squarings(x & x.simd_ge(L::splat(floor)), n),
+            Exponent::General { s, floor } => pow(x, s, floor),
+        }
+    }
+
     /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`], flushed to 0 below [`FLUSH_LIMIT`].
     #[inline(always)]
     pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
@@ -208,6 +224,12 @@ impl Exponent {
 /// small bases first, so that no square in the chain is subnormal.
 #[inline(always)]
 fn powi<L: Lanes>(x: L, n: u32) -> L {
+    squarings(x, n).fast_min(L::splat(FACTOR_LIMIT))
+}
+
+/// `x^n` by repeated squaring, unsaturated.
+#[inline(always)]
+fn squarings<L: Lanes>(x: L, n: u32) -> L {
     // Skip the trailing zero bits first, so the common powers of two are pure squaring.
     let mut base = x;
     let mut n = n;
@@ -224,7 +246,7 @@ fn powi<L: Lanes>(x: L, n: u32) -> L {
         }
         n >>= 1;
     }
-    acc.fast_min(L::splat(FACTOR_LIMIT))
+    acc
 }
 
 #[cfg(test)]
@@ -256,7 +278,7 @@ mod tests {
         }
         println!("rsqrt {worst_rsqrt:.2e}, recip {worst_recip:.2e}");
         assert!(
-            worst_rsqrt < 4e-7,
+            worst_rsqrt < 1.15e-7,
             "rsqrt worst relative error {worst_rsqrt:e}"
         );
         assert!(
@@ -410,5 +432,34 @@ mod tests {
                 x += 1.0 / 4096.0;
             }
         }
+    }
+
+    /// The spot factor's power: the same bits as `pow` on [0, 1] (only the saturation,
+    /// which a cosine never reaches, is left out), 0 for a negative cosine (where the cone
+    /// test alone would not mask it: a 90° cutoff's cosine is not exactly 0), and no
+    /// saturation just above 1.
+    #[test]
+    fn cosine_powers() {
+        for s in [0.0, 1.0, 2.0, 7.0, 20.0, 128.0, 0.3, 2.5, 127.5] {
+            let e = Exponent::new(s);
+            for i in 0..=4096 {
+                let x = i as f32 / 4096.0;
+                let (got, want) = (lanes(|v| e.pow_cosine(v), x), lanes(|v| e.pow(v), x));
+                assert_eq!(got.to_bits(), want.to_bits(), "{x}^{s}");
+            }
+            if s != 0.0 {
+                for x in [-0.0, -1e-30, -4.4e-8, -0.5, -1.0] {
+                    assert_eq!(lanes(|v| e.pow_cosine(v), x), 0.0, "({x})^{s}");
+                }
+            }
+        }
+        // One ulp above 1, (1 + 2^-23)^128 = 1 + 2^-16 to first order.
+        let above = 1.0f32.next_up();
+        let got = lanes(|v| Exponent::new(128.0).pow_cosine(v), above);
+        assert!(
+            (f64::from(got) - (1.0 + 2f64.powi(-16))).abs() < 1e-6,
+            "{got}"
+        );
+        assert_eq!(lanes(|v| Exponent::new(0.0).pow_cosine(v), -1.0), 1.0);
     }
 }

@@ -216,6 +216,8 @@ pub(crate) struct LightLanes<L> {
     pub diffuse_coefficient: L,
     /// att·spot·f_i·(n⊙ĥ)^s.
     pub specular_coefficient: L,
+    /// f_i·(n⊙ĥ)^s.
+    pub specular_factor: L,
     pub ambient_product: V3<L>,
     pub diffuse_product: V3<L>,
     pub specular_product: V3<L>,
@@ -247,19 +249,20 @@ impl<L: Lanes> Sink<L> for Accumulate<L> {
         self.alpha[face] = alpha;
     }
 
+    /// att·spot is factored out of the light's bracket, as in the GL equation: two
+    /// multiplies fewer than adding the three terms one by one. Every factor is saturated
+    /// at 2⁴⁰, so the bracket stays below 3·2⁸⁰ and the term below 3·2¹²⁰.
     #[inline(always)]
     fn light(&mut self, face: usize, _index: usize, t: &LightLanes<L>) {
-        let p = t
-            .ambient_product
-            .mul_add_to(t.ambient_coefficient, self.primary[face]);
-        let p = t.diffuse_product.mul_add_to(t.diffuse_coefficient, p);
+        let bracket = t.diffuse_product.mul_add_to(t.n_dot_vp, t.ambient_product);
         if self.separate_specular {
             self.secondary[face] = t
                 .specular_product
                 .mul_add_to(t.specular_coefficient, self.secondary[face]);
-            self.primary[face] = p;
+            self.primary[face] = bracket.mul_add_to(t.ambient_coefficient, self.primary[face]);
         } else {
-            self.primary[face] = t.specular_product.mul_add_to(t.specular_coefficient, p);
+            let bracket = t.specular_product.mul_add_to(t.specular_factor, bracket);
+            self.primary[face] = bracket.mul_add_to(t.ambient_coefficient, self.primary[face]);
         }
     }
 }
@@ -460,7 +463,10 @@ struct Geometry<L> {
     vp: V3<L>,
     attenuation: L,
     spot: L,
-    h_hat: V3<L>,
+    /// The halfway vector, unit length unless `h_scale` is given: then ĥ = h · h_scale,
+    /// which the kernel applies to n·h (one multiply instead of three).
+    h: V3<L>,
+    h_scale: Option<L>,
     spot_cone_margin: L,
     half_length: L,
 }
@@ -476,18 +482,19 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
             spot_cone_margin,
         } => {
             let vp_lanes = V3::splat(*vp);
-            let (h_hat, half_length) = match toward_eye {
+            let (h, h_scale, half_length) = match toward_eye {
                 Some(e) => {
-                    let (h_hat, len2, _) = normalize_or_zero(vp_lanes.add(e));
-                    (h_hat, len2.sqrt())
+                    let (h, len2, inv) = halfway(vp_lanes, e);
+                    (h, Some(inv), len2.sqrt())
                 }
-                None => (V3::splat(*h_infinite), L::splat(*half_length)),
+                None => (V3::splat(*h_infinite), None, L::splat(*half_length)),
             };
             Geometry {
                 vp: vp_lanes,
                 attenuation: L::splat(1.0),
                 spot: L::splat(*spot),
-                h_hat,
+                h,
+                h_scale,
                 spot_cone_margin: L::splat(*spot_cone_margin),
                 half_length,
             }
@@ -543,22 +550,33 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
                     let at_light = inv.simd_eq(L::splat(0.0));
                     let inside = at_light.select(cos.simd_le(L::splat(0.0)), u.simd_ge(cos_d));
                     let margin = at_light.select(-cos, (u - cos_d) * inv);
-                    let power = cone.exponent.pow(t.fast_max(L::splat(0.0)));
+                    let power = cone.exponent.pow_cosine(t);
                     (power & inside, margin)
                 }
             };
-            let h = vp.add(toward_eye.unwrap_or(V3::splat(Vec3::Z)));
-            let (h_hat, hlen2, _) = normalize_or_zero(h);
+            let (h, hlen2, inv) = halfway(vp, toward_eye.unwrap_or(V3::splat(Vec3::Z)));
             Geometry {
                 vp,
                 attenuation,
                 spot,
-                h_hat,
+                h,
+                h_scale: Some(inv),
                 spot_cone_margin,
                 half_length: hlen2.sqrt(),
             }
         }
     }
+}
+
+/// The halfway vector VP + e (not normalized), |VP + e|² and 1/|VP + e| (0 where it is
+/// treated as zero, see [`normalize_or_zero`]). VP and e are unit or zero vectors, so
+/// |VP + e|² <= 4 needs no overflow test.
+#[inline(always)]
+fn halfway<L: Lanes>(vp: V3<L>, e: V3<L>) -> (V3<L>, L, L) {
+    let h = vp.add(e);
+    let len2 = h.dot(h);
+    let normal = len2.simd_ge(L::splat(f32::MIN_POSITIVE));
+    (h, len2, math::rsqrt(len2) & normal)
 }
 
 /// A per-point color product saturated to ±`FACTOR_LIMIT`, as the reference's are.
@@ -660,7 +678,10 @@ impl Prepared {
         for (index, light) in self.lights.iter().enumerate() {
             let g = geometry(light, v, toward_eye);
             let n_dot_vp_front = n.dot(g.vp);
-            let n_dot_h_front = n.dot(g.h_hat);
+            let n_dot_h_front = match g.h_scale {
+                Some(scale) => n.dot(g.h) * scale,
+                None => n.dot(g.h),
+            };
             let scale = g.attenuation * g.spot;
             for f in 0..FACES {
                 let face = &self.faces[f];
@@ -676,7 +697,7 @@ impl Prepared {
                     .fast_max(zero)
                     .fast_min(L::splat(FACTOR_LIMIT));
                 let n_dot_h = n_dot_h_signed.fast_max(zero);
-                let power = face.shininess.pow(n_dot_h);
+                let specular_factor = face.shininess.pow(n_dot_h) & gate;
                 let [ambient_product, diffuse_product, specular_product] =
                     products::<L, COLOR_MATERIAL>(face, f, light, p.rgb);
                 sink.light(
@@ -690,7 +711,8 @@ impl Prepared {
                         n_dot_h,
                         ambient_coefficient: scale,
                         diffuse_coefficient: scale * n_dot_vp,
-                        specular_coefficient: scale * (power & gate),
+                        specular_coefficient: scale * specular_factor,
+                        specular_factor,
                         ambient_product,
                         diffuse_product,
                         specular_product,

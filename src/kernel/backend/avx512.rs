@@ -167,6 +167,7 @@ impl Lanes for Avx512 {
         })
     }
     const BATCHES: usize = 2;
+    const RSQRT_ESTIMATE_BITS: u32 = 14;
     #[inline(always)]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         let (low, high) = (get(0).to_array(), get(1).to_array());

@@ -305,8 +305,9 @@ pub(super) fn check_math<L: Lanes>() {
     let args = pack(x, L::BATCHES);
     let got = apply::<L, 1>(&args, |[x]| math::rsqrt(x));
     each_lane("math::rsqrt", &args, &got, |_, [x], got| {
+        // About one ulp (1.19e-7) on every backend, 12-bit estimate or 14-bit.
         let err = rel(got, 1.0 / f64::from(x).sqrt());
-        if err < 4e-7 {
+        if err < 1.15e-7 {
             Ok(())
         } else {
             Err(format!("relative error {err:e}"))
