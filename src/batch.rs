@@ -17,7 +17,7 @@ pub struct Vec3x8 {
 impl Vec3x8 {
     /// All lanes equal to `v`.
     #[must_use]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn splat(v: Vec3) -> Self {
         Self {
             x: f32x8::splat(v.x),
@@ -50,14 +50,14 @@ impl Vec3x8 {
 
     /// Lane-wise dot product.
     #[must_use]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn dot(self, o: Self) -> f32x8 {
         self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
     }
 
     /// Lane-wise `self * s`.
     #[must_use]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn scale(self, s: f32x8) -> Self {
         Self {
             x: self.x * s,
@@ -69,7 +69,7 @@ impl Vec3x8 {
 
 impl core::ops::Add for Vec3x8 {
     type Output = Self;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn add(self, o: Self) -> Self {
         Self {
             x: self.x + o.x,
@@ -81,7 +81,7 @@ impl core::ops::Add for Vec3x8 {
 
 impl core::ops::Sub for Vec3x8 {
     type Output = Self;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn sub(self, o: Self) -> Self {
         Self {
             x: self.x - o.x,
@@ -93,7 +93,7 @@ impl core::ops::Sub for Vec3x8 {
 
 impl core::ops::Neg for Vec3x8 {
     type Output = Self;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn neg(self) -> Self {
         Self {
             x: -self.x,
@@ -119,7 +119,7 @@ pub struct ColorX8 {
 impl ColorX8 {
     /// All lanes equal to `c`.
     #[must_use]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn splat(c: Vec4) -> Self {
         Self {
             r: f32x8::splat(c.x),
@@ -155,7 +155,7 @@ impl ColorX8 {
 
     /// Every channel clamped to [0, 1].
     #[must_use]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn clamp01(self) -> Self {
         let c = |v: f32x8| v.fast_max(f32x8::ZERO).fast_min(f32x8::ONE);
         Self {

@@ -99,7 +99,7 @@ pub trait PointSource {
     /// other sources keep the default, `BuiltinSource::None`, and are read through
     /// [`PointSource::load`].
     #[doc(hidden)]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&self) -> BuiltinSource<'_> {
         BuiltinSource::None
     }
@@ -135,7 +135,7 @@ pub enum BuiltinTarget<'a> {
 /// Copies `s[start .. start + count]` into 8 lanes, padding with `pad` from `count` on. A
 /// full batch is one bounds check and a plain copy, which the compiler turns into vector
 /// loads and shuffles.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn gather<T: Copy>(s: &[T], start: usize, count: usize, pad: T) -> [T; LANES] {
     if count == LANES {
         s[start..start + LANES]
@@ -147,7 +147,7 @@ fn gather<T: Copy>(s: &[T], start: usize, count: usize, pad: T) -> [T; LANES] {
 }
 
 /// Loads 8 floats from `s[start..]`, padding with `pad` past `count`.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn load_f32(s: &[f32], start: usize, count: usize, pad: f32) -> f32x8 {
     f32x8::from(gather(s, start, count, pad))
 }
@@ -185,7 +185,7 @@ impl PointSource for SoaPoints<'_> {
         Ok(n)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         let [px, py, pz] = self.position;
         let [nx, ny, nz] = self.normal;
@@ -233,7 +233,7 @@ impl PointSource for AosPoints<'_> {
         Ok(n)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         let mut batch = PointBatch::new(
             Vec3x8::from_vecs(gather(self.position, start, count, PAD_POSITION)),
@@ -251,7 +251,7 @@ impl PointSource for [Vertex] {
         Ok(<[Vertex]>::len(self))
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         let [px, py, pz, nx, ny, nz] = load_vertices::<f32x8>(self, start, count);
         PointBatch::new(
@@ -268,7 +268,7 @@ impl PointSource for [Vertex] {
         )
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&self) -> BuiltinSource<'_> {
         BuiltinSource::Vertices(self)
     }
@@ -282,7 +282,7 @@ const PAD_VERTEX: Vertex = Vertex {
 
 /// Vertices `start .. start + count` (`count` at most `L`'s width) as components in
 /// lanes of `L`, moved by `L`'s code; lanes from `count` on are padding.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn load_vertices<L: Lanes>(s: &[Vertex], start: usize, count: usize) -> [L; 6] {
     let width = L::BATCHES * LANES;
     if count == width {
@@ -337,7 +337,7 @@ impl ColorOutput {
     }
 
     /// Picks this output's colors from a batch result.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn select(self, c: &BatchColors) -> &ColorX8 {
         let face: &FaceColorsX8 = match self {
             ColorOutput::Color | ColorOutput::Primary | ColorOutput::Secondary => &c.front,
@@ -370,7 +370,7 @@ pub trait ColorTarget {
     /// [`BuiltinSource`]); other targets keep the default, `BuiltinTarget::None`, and are
     /// written through [`ColorTarget::store`].
     #[doc(hidden)]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         BuiltinTarget::None
     }
@@ -385,12 +385,12 @@ impl<T: ColorTarget + ?Sized> ColorTarget for &mut T {
         (**self).check_len(what, n)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         (**self).store(start, count, c);
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         (**self).builtin()
     }
@@ -409,7 +409,7 @@ pub struct SoaColorsMut<'a> {
     pub a: &'a mut [f32],
 }
 
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn store_f32(s: &mut [f32], start: usize, count: usize, v: f32x8) {
     s[start..start + count].copy_from_slice(&v.as_array()[..count]);
 }
@@ -432,7 +432,7 @@ impl ColorTarget for SoaColorsMut<'_> {
         check("output.a", n, self.a.len())
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         store_f32(self.r, start, count, c.r);
         store_f32(self.g, start, count, c.g);
@@ -446,12 +446,12 @@ impl ColorTarget for [Vec4] {
         <[Vec4]>::len(self)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         store_lanes::<f32x8, _>(self, start, count, [c.r, c.g, c.b, c.a]);
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         BuiltinTarget::Vec4s(self)
     }
@@ -466,14 +466,14 @@ trait StoreLanes: Copy + Default {
 }
 
 impl StoreLanes for Vec4 {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_lanes<L: Lanes>(c: [L; 4], out: &mut [Vec4]) {
         L::store_vec4s(c, out);
     }
 }
 
 impl StoreLanes for [u8; 4] {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_lanes<L: Lanes>(c: [L; 4], out: &mut [[u8; 4]]) {
         L::store_rgba8(c, out);
     }
@@ -481,7 +481,7 @@ impl StoreLanes for [u8; 4] {
 
 /// Stores lanes `0 .. count` of the color `c` at `s[start ..]` with `L`'s code, which
 /// writes all of `L`'s lanes: in place when they fit, else through a buffer.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn store_lanes<L: Lanes, T: StoreLanes>(s: &mut [T], start: usize, count: usize, c: [L; 4]) {
     let width = L::BATCHES * LANES;
     if count == width {
@@ -506,12 +506,12 @@ impl ColorTarget for [[u8; 4]] {
 
     /// Converts each channel as a GL driver writes an 8-bit framebuffer: clamp to [0, 1],
     /// then round to nearest (`floor(c * 255 + 0.5)`).
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         store_lanes::<f32x8, _>(self, start, count, [c.r, c.g, c.b, c.a]);
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         BuiltinTarget::Rgba8(self)
     }
@@ -531,12 +531,12 @@ where
         ColorTarget::check_len(self.as_slice(), what, n)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &ColorX8) {
         ColorTarget::store(self.as_mut_slice(), start, count, c);
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         ColorTarget::builtin(self.as_mut_slice())
     }
@@ -587,7 +587,7 @@ pub trait Output {
     /// Not part of the API: the built-in target that receives the front color sum, when
     /// this output is one target (see [`BuiltinSource`]).
     #[doc(hidden)]
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         BuiltinTarget::None
     }
@@ -598,12 +598,12 @@ impl<T: ColorTarget + ?Sized> Output for T {
         ColorTarget::check_len(self, "output", n)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store(&mut self, start: usize, count: usize, c: &BatchColors) {
         ColorTarget::store(self, start, count, &c.front.color);
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn builtin(&mut self) -> BuiltinTarget<'_> {
         ColorTarget::builtin(self)
     }
@@ -636,7 +636,7 @@ struct Drive<'a, P: ?Sized, O: ?Sized> {
 impl<P: PointSource + ?Sized, O: Output + ?Sized> LaneTask for Drive<'_, P, O> {
     type Output = ();
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn run<G: Lanes, U: Lanes>(self) {
         let Drive {
             prepared,
@@ -679,7 +679,7 @@ struct StoreGroup<'a, O: ?Sized> {
 }
 
 impl<O: Output + ?Sized> Emit for StoreGroup<'_, O> {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
         let (start, count) = (self.start, self.count);
         match self.out.builtin() {
@@ -702,7 +702,7 @@ impl<O: Output + ?Sized> Emit for StoreGroup<'_, O> {
 /// Loads the first `count` points of a group from `start` (the rest is padding), a
 /// built-in layout with `L`'s moves. `builtin` is a constant for a concrete source, so
 /// the match folds away.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usize) -> Points<L> {
     match points.builtin() {
         BuiltinSource::Vertices(v) => Points::from_components(load_vertices::<L>(v, start, count)),
@@ -720,7 +720,7 @@ fn load<L: Lanes, P: PointSource + ?Sized>(points: &P, start: usize, count: usiz
 }
 
 /// A batch of padding points only.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn pad_batch() -> PointBatch {
     PointBatch::new(Vec3x8::splat(PAD_POSITION), Vec3x8::splat(PAD_NORMAL))
 }

@@ -133,7 +133,7 @@ impl<P: PointSource + ?Sized> PointSource for Window<'_, P> {
         Ok(self.len)
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         self.points.load(self.start + start, count)
     }

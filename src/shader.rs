@@ -85,7 +85,7 @@ impl Shader {
         struct One<'a>(&'a Prepared, &'a PointBatch);
         impl LaneTask for One<'_> {
             type Output = BatchColors;
-            #[inline(always)]
+            #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
             fn run<G: Lanes, U: Lanes>(self) -> BatchColors {
                 let mut colors = BatchColors::default();
                 // A unit of several batches shades copies of this one beside it.
@@ -109,7 +109,7 @@ impl Shader {
         struct TermsOf<'a>(&'a Prepared, &'a PointBatch);
         impl LaneTask for TermsOf<'_> {
             type Output = [Terms; 8];
-            #[inline(always)]
+            #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
             fn run<G: Lanes, U: Lanes>(self) -> [Terms; 8] {
                 self.0.terms::<U>(self.1)
             }

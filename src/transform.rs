@@ -359,7 +359,7 @@ impl Transform {
     /// Transforms a batch of object-space points to eye space in lanes: positions by the
     /// modelview, normals by the (rescaled) normal matrix; colors pass through. Both are
     /// saturated at ±`f32::MAX`.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn eye_coordinates(&self, object: &PointBatch) -> PointBatch {
         let m = &self.lanes.modelview;
         let p = object.position;
@@ -386,7 +386,7 @@ impl Transform {
 
     /// Clip coordinates (x, y, z, w) of 8 object-space positions, by P·MV, saturated at
     /// ±`f32::MAX`.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub fn clip_coordinates(&self, object_position: &Vec3x8) -> [f32x8; 4] {
         let c = &self.lanes.clip;
         let p = object_position;
@@ -397,7 +397,7 @@ impl Transform {
 }
 
 /// Clamps to ±`f32::MAX`, NaN to -`f32::MAX` (`max` returns the non-NaN operand).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn saturate(v: f32x8) -> f32x8 {
     v.max(f32x8::splat(-f32::MAX)).min(f32x8::splat(f32::MAX))
 }
@@ -433,7 +433,7 @@ impl<P: PointSource + ?Sized> PointSource for ObjectSpace<'_, P> {
         self.points.len()
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
         self.transform
             .eye_coordinates(&self.points.load(start, count))
@@ -464,7 +464,7 @@ fn check_len(what: &'static str, expected: usize, found: Option<usize>) -> Resul
     }
 }
 
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn store_vec3(out: &mut [Vec3], start: usize, count: usize, v: &Vec3x8) {
     let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
     for (i, o) in out[start..start + count].iter_mut().enumerate() {

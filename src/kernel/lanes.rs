@@ -83,63 +83,63 @@ pub(crate) trait Lanes:
 const TWO_POW_23_BITS: u32 = 0x4B00_0000;
 
 impl Lanes for f32x8 {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn splat(x: f32) -> Self {
         f32x8::splat(x)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn mul_add(self, a: Self, b: Self) -> Self {
         f32x8::mul_add(self, a, b)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn mul_neg_add(self, a: Self, b: Self) -> Self {
         f32x8::mul_neg_add(self, a, b)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn fast_max(self, o: Self) -> Self {
         f32x8::fast_max(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn fast_min(self, o: Self) -> Self {
         f32x8::fast_min(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn simd_ge(self, o: Self) -> Self {
         f32x8::simd_ge(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn simd_gt(self, o: Self) -> Self {
         f32x8::simd_gt(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn simd_le(self, o: Self) -> Self {
         f32x8::simd_le(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn simd_lt(self, o: Self) -> Self {
         f32x8::simd_lt(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn simd_eq(self, o: Self) -> Self {
         f32x8::simd_eq(self, o)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn select(self, t: Self, f: Self) -> Self {
         f32x8::select(self, t, f)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn sqrt(self) -> Self {
         f32x8::sqrt(self)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn recip_estimate(self) -> Self {
         f32x8::recip(self)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn rsqrt_estimate(self) -> Self {
         f32x8::recip_sqrt(self)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         let bits = self.to_bits();
         // The biased exponent as a float without an int->float conversion (which `wide`
@@ -150,23 +150,23 @@ impl Lanes for f32x8 {
             f32x8::from_bits((bits & u32x8::splat(0x007F_FFFF)) | u32x8::splat(0x3F80_0000));
         (exponent, mantissa)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn two_to_the(shifted: Self) -> Self {
         // The low mantissa bits of n + 1.5·2²³ hold n (two's complement), so (bits + 127)
         // << 23 is the float 2^n; the bits of 1.5·2²³ above bit 8 shift out.
         f32x8::from_bits((shifted.to_bits() + u32x8::splat(127)) << 23)
     }
     const BATCHES: usize = 1;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         get(0)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn batch(self, _k: usize) -> f32x8 {
         self
     }
     /// Eight vertices as the components (px, py, pz, nx, ny, nz), lane i from `v[i]`.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load_vertices(v: &[Vertex]) -> [f32x8; 6] {
         let v: &[Vertex; 8] = v.try_into().expect("8 vertices");
         // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
@@ -178,7 +178,7 @@ impl Lanes for f32x8 {
     }
 
     /// Lane i of `c` as `out[i]`.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_vec4s([r, g, b, a]: [f32x8; 4], out: &mut [Vec4]) {
         assert_eq!(out.len(), 8, "8 colors");
         // The upper half of each transposed row is a copy that is never read.
@@ -191,7 +191,7 @@ impl Lanes for f32x8 {
 
     /// Lane i of `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
     /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_rgba8([r, g, b, a]: [f32x8; 4], out: &mut [[u8; 4]]) {
         assert_eq!(out.len(), 8, "8 colors");
         let unorm8 = |v: f32x8| {
@@ -218,7 +218,7 @@ macro_rules! pair_binary_ops {
     ($($tr:ident $m:ident),*) => {$(
         impl<L: Lanes> $tr for Pair<L> {
             type Output = Pair<L>;
-            #[inline(always)]
+            #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
             fn $m(self, o: Pair<L>) -> Pair<L> {
                 Pair(self.0.$m(o.0), self.1.$m(o.1))
             }
@@ -229,7 +229,7 @@ pair_binary_ops!(Add add, Sub sub, Mul mul, BitAnd bitand);
 
 impl<L: Lanes> Neg for Pair<L> {
     type Output = Pair<L>;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn neg(self) -> Pair<L> {
         Pair(-self.0, -self.1)
     }
@@ -237,7 +237,7 @@ impl<L: Lanes> Neg for Pair<L> {
 
 macro_rules! pair_methods {
     ($($m:ident($($a:ident),*)),* $(,)?) => {$(
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn $m(self $(, $a: Self)*) -> Self {
             Pair(Lanes::$m(self.0 $(, $a.0)*), Lanes::$m(self.1 $(, $a.1)*))
         }
@@ -245,7 +245,7 @@ macro_rules! pair_methods {
 }
 
 impl<L: Lanes> Lanes for Pair<L> {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn splat(x: f32) -> Self {
         Pair(L::splat(x), L::splat(x))
     }
@@ -264,26 +264,26 @@ impl<L: Lanes> Lanes for Pair<L> {
         recip_estimate(),
         rsqrt_estimate(),
     );
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         let (e0, m0) = self.0.exponent_mantissa();
         let (e1, m1) = self.1.exponent_mantissa();
         (Pair(e0, e1), Pair(m0, m1))
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn two_to_the(shifted: Self) -> Self {
         Pair(L::two_to_the(shifted.0), L::two_to_the(shifted.1))
     }
     const BATCHES: usize = 2 * L::BATCHES;
     const RSQRT_ESTIMATE_BITS: u32 = L::RSQRT_ESTIMATE_BITS;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         Pair(
             L::from_batches(&get),
             L::from_batches(|k| get(k + L::BATCHES)),
         )
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn batch(self, k: usize) -> f32x8 {
         if k < L::BATCHES {
             self.0.batch(k)
@@ -291,7 +291,7 @@ impl<L: Lanes> Lanes for Pair<L> {
             self.1.batch(k - L::BATCHES)
         }
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load_vertices(v: &[Vertex]) -> [Self; 6] {
         let (low, high) = v.split_at(8 * L::BATCHES);
         let (low, high) = (L::load_vertices(low), L::load_vertices(high));
@@ -307,13 +307,13 @@ impl<L: Lanes> Lanes for Pair<L> {
             Pair(f, l),
         ]
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
         let (low, high) = out.split_at_mut(8 * L::BATCHES);
         L::store_vec4s([r.0, g.0, b.0, a.0], low);
         L::store_vec4s([r.1, g.1, b.1, a.1], high);
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
         let (low, high) = out.split_at_mut(8 * L::BATCHES);
         L::store_rgba8([r.0, g.0, b.0, a.0], low);

@@ -21,7 +21,7 @@ use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 /// correction form `y + y·(0.5 - 0.5·x·y²)`, removes it. AVX-512's 14-bit estimate needs
 /// only that second step: from 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding, and both ways
 /// measure the same worst case (1.09e-7, the backends' tests).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
     let half_x = L::splat(0.5) * x;
     let mut y = x.rsqrt_estimate();
@@ -34,7 +34,7 @@ pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
 }
 
 /// `1 / x` to about 2⁻²² relative, for normal, finite `x` with |x| <= `f32::MAX`.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn recip<L: Lanes>(x: L) -> L {
     let y = x.recip_estimate();
     // Newton step y' = y (2 - x y).
@@ -67,7 +67,7 @@ const EXP2_P: [f32; 6] = [
 ];
 
 /// `log2(x)` for normal, finite `x > 0`.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn log2<L: Lanes>(x: L) -> L {
     let (biased, m) = x.exponent_mantissa();
     // Fold the mantissa to [sqrt(1/2), sqrt(2)) so |f| stays small.
@@ -96,7 +96,7 @@ fn log2<L: Lanes>(x: L) -> L {
 
 /// `2^x` for x in [-64, 41]: every result is a normal f32, so no subnormal ever enters the
 /// arithmetic (callers flush what would be smaller, see [`Exponent`]).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn exp2<L: Lanes>(x: L) -> L {
     // Adding 1.5·2²³ rounds x to the nearest integer n and leaves n in the low mantissa bits.
     let magic = L::splat(12_582_912.0);
@@ -121,7 +121,7 @@ fn exp2<L: Lanes>(x: L) -> L {
 ///
 /// Subnormal x (when the floor lets it through, for s < 0.43) is rescaled so it stays
 /// exact; results saturate at [`FACTOR_LIMIT`] (the reference path's rule).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn pow<L: Lanes>(x: L, s: f32, floor: f32) -> L {
     let kept = x.simd_ge(L::splat(floor));
     let tiny = x.simd_lt(L::splat(f32::MIN_POSITIVE));
@@ -199,7 +199,7 @@ impl Exponent {
 
     /// `x^s` for a cosine `x` (at most 1 plus rounding), with negative `x` flushed to 0
     /// like small ones: the spot factor, whose power needs no saturation.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn pow_cosine<L: Lanes>(self, x: L) -> L {
         match self {
             Exponent::Zero => L::splat(1.0),
@@ -209,7 +209,7 @@ impl Exponent {
     }
 
     /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`], flushed to 0 below [`FLUSH_LIMIT`].
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
         match self {
             Exponent::Zero => L::splat(1.0),
@@ -222,13 +222,13 @@ impl Exponent {
 /// `x^n` by repeated squaring, saturating at [`FACTOR_LIMIT`]. Its relative error is at most
 /// about n/2 ulp, inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush
 /// small bases first, so that no square in the chain is subnormal.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn powi<L: Lanes>(x: L, n: u32) -> L {
     squarings(x, n).fast_min(L::splat(FACTOR_LIMIT))
 }
 
 /// `x^n` by repeated squaring, unsaturated.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn squarings<L: Lanes>(x: L, n: u32) -> L {
     // Skip the trailing zero bits first, so the common powers of two are pure squaring.
     let mut base = x;

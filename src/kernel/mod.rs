@@ -10,6 +10,12 @@
 //! renders. Branches depend only on state (light kind, viewer mode, color-material
 //! tracking), which is uniform across lanes; lane-varying decisions (the f_i gate, the spot
 //! cone, zero vectors, flushed factors) are masks.
+//!
+//! Everything here and in the backends is `#[inline(always)]`, so that an optimized build
+//! compiles the whole pass inside each backend's `#[target_feature]` entry point, except in
+//! unoptimized builds (`cfg(gl_lighting_unoptimized)`, set by the build script): there every
+//! inlined temporary would get a stack slot of its own, and a driver's frame took over a
+//! MiB with AVX-512 groups; as calls, no driver needs more than 96 KiB (`tests/stack.rs`).
 
 pub(crate) mod backend;
 pub(crate) mod lanes;
@@ -33,7 +39,7 @@ pub(crate) struct V3<L> {
 }
 
 impl<L: Lanes> V3<L> {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn splat(v: Vec3) -> Self {
         Self {
             x: L::splat(v.x),
@@ -42,12 +48,12 @@ impl<L: Lanes> V3<L> {
         }
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn dot(self, o: Self) -> L {
         self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn scale(self, s: L) -> Self {
         Self {
             x: self.x * s,
@@ -56,7 +62,7 @@ impl<L: Lanes> V3<L> {
         }
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn add(self, o: Self) -> Self {
         Self {
             x: self.x + o.x,
@@ -65,7 +71,7 @@ impl<L: Lanes> V3<L> {
         }
     }
 
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn sub(self, o: Self) -> Self {
         Self {
             x: self.x - o.x,
@@ -75,7 +81,7 @@ impl<L: Lanes> V3<L> {
     }
 
     /// Every component clamped to [lo, hi].
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn clamp(self, lo: f32, hi: f32) -> Self {
         Self {
             x: clamp_lanes(self.x, lo, hi),
@@ -85,7 +91,7 @@ impl<L: Lanes> V3<L> {
     }
 
     /// `acc + k * self`, lane-wise fused.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn mul_add_to(self, k: L, acc: Self) -> Self {
         Self {
             x: k.mul_add(self.x, acc.x),
@@ -107,7 +113,7 @@ pub(crate) struct Points<L> {
 impl<L: Lanes> Points<L> {
     /// Points from their components (px, py, pz, nx, ny, nz), with the default current
     /// color, as [`PointBatch::new`] gives them.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn from_components([px, py, pz, nx, ny, nz]: [L; 6]) -> Self {
         let color = crate::reference::DEFAULT_COLOR;
         Self {
@@ -127,10 +133,10 @@ impl<L: Lanes> Points<L> {
     }
 
     /// The points of `L::BATCHES` batches (`batches.len()` must be `L::BATCHES`).
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn from_batches(batches: &[PointBatch]) -> Self {
         debug_assert_eq!(batches.len(), L::BATCHES);
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn lanes<L: Lanes>(b: &[PointBatch], f: impl Fn(&PointBatch) -> f32x8) -> L {
             L::from_batches(|k| f(&b[k]))
         }
@@ -165,7 +171,7 @@ pub(crate) trait Emit {
 
 /// A closure takes the colors batch by batch: `(k, batch k's colors)`.
 impl<F: FnMut(usize, BatchColors)> Emit for F {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
         for k in 0..L::BATCHES {
             self(k, colors.batch(k));
@@ -182,14 +188,14 @@ pub(crate) struct GroupColors<L> {
 
 impl<L: Lanes> GroupColors<L> {
     /// The front color sum (r, g, b, a): what a single-target output stores.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn front_color(&self) -> [L; 4] {
         let (rgb, a) = self.front.color;
         [rgb.x, rgb.y, rgb.z, a]
     }
 
     /// Batch `k`'s colors, the back face's zero unless lighting is two-sided.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn batch(&self, k: usize) -> BatchColors {
         BatchColors {
             front: self.front.batch(k),
@@ -243,7 +249,7 @@ struct Accumulate<L> {
 }
 
 impl<L: Lanes> Sink<L> for Accumulate<L> {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn base(&mut self, face: usize, rgb: V3<L>, alpha: L) {
         self.primary[face] = rgb;
         self.alpha[face] = alpha;
@@ -252,7 +258,7 @@ impl<L: Lanes> Sink<L> for Accumulate<L> {
     /// att·spot is factored out of the light's bracket, as in the GL equation: two
     /// multiplies fewer than adding the three terms one by one. Every factor is saturated
     /// at 2⁴⁰, so the bracket stays below 3·2⁸⁰ and the term below 3·2¹²⁰.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn light(&mut self, face: usize, _index: usize, t: &LightLanes<L>) {
         let bracket = t.diffuse_product.mul_add_to(t.n_dot_vp, t.ambient_product);
         if self.separate_specular {
@@ -276,19 +282,19 @@ struct FaceOut<L> {
 
 /// Clamps every channel to [lo, hi] (a sum that overflowed to ±∞ becomes ±`f32::MAX` when
 /// the bounds are ±`f32::MAX`).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn limit<L: Lanes>(c: (V3<L>, L), lo: f32, hi: f32) -> (V3<L>, L) {
     (c.0.clamp(lo, hi), clamp_lanes(c.1, lo, hi))
 }
 
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn clamp_lanes<L: Lanes>(v: L, lo: f32, hi: f32) -> L {
     v.fast_max(L::splat(lo)).fast_min(L::splat(hi))
 }
 
 /// The final clamp: [0, 1] with `GL_CLAMP_VERTEX_COLOR`, else saturation at ±`f32::MAX`
 /// (the reference's rule), so that finite input never gives an infinite color.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn clamp_or_saturate<L: Lanes>(c: (V3<L>, L), clamp: bool) -> (V3<L>, L) {
     if clamp {
         limit(c, 0.0, 1.0)
@@ -300,7 +306,7 @@ fn clamp_or_saturate<L: Lanes>(c: (V3<L>, L), clamp: bool) -> (V3<L>, L) {
 /// All-ones in lanes whose position and normal (and, when it is used, color) are finite.
 /// x·0 is ±0 for finite x and NaN for an infinity or a NaN, so the fused sum of those
 /// products is zero exactly in the finite lanes.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool) -> L {
     let zero = L::splat(0.0);
     let (v, n) = (p.position, p.normal);
@@ -331,7 +337,7 @@ impl<L: Lanes> Accumulate<L> {
     }
 
     /// The face's colors; lanes outside `finite` (non-finite input) are NaN in every channel.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn finish(&self, face: usize, clamp: bool, finite: L) -> FaceOut<L> {
         let primary = clamp_or_saturate((self.primary[face], self.alpha[face]), clamp);
         let secondary = clamp_or_saturate((self.secondary[face], L::splat(0.0)), clamp);
@@ -350,7 +356,7 @@ impl<L: Lanes> Accumulate<L> {
 }
 
 /// `c` where `finite` is set, NaN in every channel elsewhere.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn poison<L: Lanes>(finite: L, (rgb, a): (V3<L>, L)) -> (V3<L>, L) {
     let nan = L::splat(f32::NAN);
     (
@@ -364,7 +370,7 @@ fn poison<L: Lanes>(finite: L, (rgb, a): (V3<L>, L)) -> (V3<L>, L) {
 }
 
 /// Batch `k` of a color in lanes.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn color_batch<L: Lanes>((rgb, a): (V3<L>, L), k: usize) -> ColorX8 {
     ColorX8 {
         r: rgb.x.batch(k),
@@ -376,7 +382,7 @@ fn color_batch<L: Lanes>((rgb, a): (V3<L>, L), k: usize) -> ColorX8 {
 
 impl<L: Lanes> FaceOut<L> {
     /// Batch `k`'s colors.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn batch(&self, k: usize) -> FaceColorsX8 {
         FaceColorsX8 {
             primary: color_batch(self.primary, k),
@@ -432,7 +438,7 @@ impl<L: Lanes> Sink<L> for Record {
 /// path's rule). Also returns |v|² and 1/|v| (0 where the vector was treated as zero).
 /// A vector with an infinite component gives NaN (∞ · 0), not zero: callers whose vector
 /// can overflow mask the result (see `geometry`).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     let len2 = v.dot(v);
     let normal = len2.simd_ge(L::splat(f32::MIN_POSITIVE)) & len2.simd_le(L::splat(f32::MAX));
@@ -443,7 +449,7 @@ fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
 /// [`normalize_or_zero`] on a public lane vector, for the front end's eye-space normal
 /// output: the portable backend's `GL_NORMALIZE` bit for bit (the AVX-512 backend's
 /// 14-bit estimate may differ from it in the last bit).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
     let (n, _, _) = normalize_or_zero(V3 {
         x: v.x,
@@ -471,7 +477,7 @@ struct Geometry<L> {
     half_length: L,
 }
 
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>) -> Geometry<L> {
     match &light.geometry {
         LightGeometry::Directional {
@@ -571,7 +577,7 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
 /// The halfway vector VP + e (not normalized), |VP + e|² and 1/|VP + e| (0 where it is
 /// treated as zero, see [`normalize_or_zero`]). VP and e are unit or zero vectors, so
 /// |VP + e|² <= 4 needs no overflow test.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn halfway<L: Lanes>(vp: V3<L>, e: V3<L>) -> (V3<L>, L, L) {
     let h = vp.add(e);
     let len2 = h.dot(h);
@@ -580,7 +586,7 @@ fn halfway<L: Lanes>(vp: V3<L>, e: V3<L>) -> (V3<L>, L, L) {
 }
 
 /// A per-point color product saturated to ±`FACTOR_LIMIT`, as the reference's are.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn saturate_product<L: Lanes>(c: V3<L>) -> V3<L> {
     c.clamp(-FACTOR_LIMIT, FACTOR_LIMIT)
 }
@@ -588,7 +594,7 @@ fn saturate_product<L: Lanes>(c: V3<L>) -> V3<L> {
 /// The material × light products of `light` for face `f` (ambient, diffuse, specular):
 /// precomputed constants, or built per lane from the point colors for a property that
 /// color material tracks. `COLOR_MATERIAL = false` compiles the tracking out entirely.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn products<L: Lanes, const COLOR_MATERIAL: bool>(
     face: &PreparedFace,
     f: usize,
@@ -604,7 +610,7 @@ fn products<L: Lanes, const COLOR_MATERIAL: bool>(
 }
 
 /// Product `k` (ambient, diffuse, specular) of [`products`].
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn product<L: Lanes, const COLOR_MATERIAL: bool>(
     face: &PreparedFace,
     f: usize,
@@ -625,7 +631,7 @@ fn product<L: Lanes, const COLOR_MATERIAL: bool>(
 }
 
 /// The face's emission + scene ambient and alpha, with color material applied.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
     let material_alpha = L::splat(face.material.diffuse.w);
     match face.tracks {
@@ -640,7 +646,7 @@ fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
 }
 
 /// emission + rgb · scene ambient, with the reference's rounding (product, then sum).
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn emission_plus<L: Lanes>(face: &PreparedFace, rgb: V3<L>) -> V3<L> {
     V3::splat(face.emission).add(saturate_product(V3 {
         x: rgb.x * L::splat(face.scene_ambient.x),
@@ -654,7 +660,7 @@ impl Prepared {
     /// 2 with two-sided lighting) is a constant so the face loops unroll and the sink's
     /// per-face accumulators stay in registers; `COLOR_MATERIAL` compiles the per-point
     /// material products out of the common case.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn run<L: Lanes, S: Sink<L>, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
         p: &Points<L>,
@@ -750,7 +756,7 @@ impl Prepared {
     /// interleaving their dependency chains (see `kernel::lanes`), and hands the colors to
     /// `emit`; each batch gets bit-for-bit what the backend's smallest unit gives it alone.
     /// Inlined into each driver, so the colors an output does not read are never stored.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn shade_group<L: Lanes>(&self, p: &Points<L>, mut emit: impl Emit) {
         let [front, back] = match (self.two_sided, self.color_material) {
             (true, true) => self.accumulate::<_, 2, true>(p),
@@ -767,7 +773,7 @@ impl Prepared {
 
     /// The per-term breakdown of one batch, lane by lane, computed by the same kernel code
     /// as its colors (run on `L`, the batch in every batch of it). It allocates.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn terms<L: Lanes>(&self, batch: &PointBatch) -> [Terms; 8] {
         let mut rec = Record {
             faces: [Vec::new(), Vec::new()],

@@ -10,7 +10,7 @@
 //! The intrinsics below are sound only on a CPU with AVX, AVX2 and FMA. `Avx2` is
 //! crate-private, and the crate runs kernel code on it only inside functions marked
 //! `#[target_feature(enable = "avx2,fma")]` that are entered after
-//! `is_x86_feature_detected!` confirmed both features. Every method is `#[inline(always)]`
+//! `is_x86_feature_detected!` confirmed both features. Every method is `#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]`
 //! so that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
@@ -29,7 +29,7 @@ macro_rules! binary_ops {
     ($($tr:ident $m:ident $intrinsic:ident),*) => {$(
         impl $tr for Avx2 {
             type Output = Avx2;
-            #[inline(always)]
+            #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
             fn $m(self, o: Avx2) -> Avx2 {
                 // SAFETY: AVX is available (module invariant).
                 Avx2(unsafe { $intrinsic(self.0, o.0) })
@@ -46,7 +46,7 @@ binary_ops!(
 
 impl Neg for Avx2 {
     type Output = Avx2;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn neg(self) -> Avx2 {
         // Flipping the sign bit, as `wide` does: `0.0 - x` would turn -0.0 into +0.0.
         // SAFETY: AVX is available (module invariant).
@@ -57,7 +57,7 @@ impl Neg for Avx2 {
 /// The methods that are one intrinsic applied to `self` and the arguments, in that order.
 macro_rules! direct_methods {
     ($($m:ident($($a:ident),*) $intrinsic:ident),* $(,)?) => {$(
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn $m(self $(, $a: Self)*) -> Self {
             // SAFETY: AVX, AVX2 and FMA are available (module invariant).
             Avx2(unsafe { $intrinsic(self.0 $(, $a.0)*) })
@@ -68,7 +68,7 @@ macro_rules! direct_methods {
 /// Comparisons with the ordered, quiet predicates `wide` uses: false wherever a NaN is involved.
 macro_rules! compare_methods {
     ($($m:ident $predicate:ident),* $(,)?) => {$(
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn $m(self, o: Self) -> Self {
             // SAFETY: AVX is available (module invariant).
             Avx2(unsafe { _mm256_cmp_ps::<$predicate>(self.0, o.0) })
@@ -77,7 +77,7 @@ macro_rules! compare_methods {
 }
 
 impl Lanes for Avx2 {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn splat(x: f32) -> Self {
         // SAFETY: AVX is available (module invariant).
         Avx2(unsafe { _mm256_set1_ps(x) })
@@ -101,12 +101,12 @@ impl Lanes for Avx2 {
         simd_lt _CMP_LT_OQ,
         simd_eq _CMP_EQ_OQ,
     );
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn select(self, t: Self, f: Self) -> Self {
         // SAFETY: AVX is available (module invariant).
         Avx2(unsafe { _mm256_blendv_ps(f.0, t.0, self.0) })
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         // The same bit tricks as the `f32x8` impl, so the results match it for every input.
         // SAFETY: AVX and AVX2 are available (module invariant).
@@ -125,7 +125,7 @@ impl Lanes for Avx2 {
             (Avx2(exponent), Avx2(_mm256_castsi256_ps(mantissa)))
         }
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn two_to_the(shifted: Self) -> Self {
         // SAFETY: AVX and AVX2 are available (module invariant).
         unsafe {
@@ -134,13 +134,13 @@ impl Lanes for Avx2 {
         }
     }
     const BATCHES: usize = 1;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         let lanes = get(0).to_array();
         // SAFETY: AVX is available (module invariant); `lanes` is 8 readable f32s.
         Avx2(unsafe { _mm256_loadu_ps(lanes.as_ptr()) })
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn batch(self, k: usize) -> f32x8 {
         debug_assert_eq!(k, 0);
         let mut lanes = [0.0f32; 8];
@@ -148,17 +148,17 @@ impl Lanes for Avx2 {
         unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), self.0) };
         f32x8::from(lanes)
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load_vertices(v: &[Vertex]) -> [Self; 6] {
         let [a, b, c, d, e, f] = load_vertices(v.try_into().expect("8 vertices"));
         [Avx2(a), Avx2(b), Avx2(c), Avx2(d), Avx2(e), Avx2(f)]
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_vec4s(c: [Self; 4], out: &mut [Vec4]) {
         let [r, g, b, a] = c;
         store_vec4s([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_rgba8(c: [Self; 4], out: &mut [[u8; 4]]) {
         let [r, g, b, a] = c;
         store_rgba8([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
@@ -172,7 +172,7 @@ impl Lanes for Avx2 {
 /// Eight vertices with vertex i in the low 128-bit half and i + 4 in the high one, so
 /// that in-half 4 x 4 transposes (`unpck*`, which work within halves) finish the job:
 /// 12 shuffles, against 24 plus the row building for the generic 8 x 8 transpose.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [__m256; 6] {
     let f = v.as_ptr().cast::<f32>();
     // SAFETY: AVX and AVX2 are available (module invariant). `Vertex` is `repr(C)`, six
@@ -204,7 +204,7 @@ pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [__m256; 6] {
 ///
 /// AVX is available (module invariant) and floats `6i .. 6i + 4` and `6(i + 4) .. 6(i + 4)
 /// + 4` from `f` are readable.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 unsafe fn head(f: *const f32, i: usize) -> __m256 {
     // SAFETY: the caller's guarantee.
     unsafe { _mm256_loadu2_m128(f.add(6 * (i + 4)), f.add(6 * i)) }
@@ -216,7 +216,7 @@ unsafe fn head(f: *const f32, i: usize) -> __m256 {
 ///
 /// AVX is available (module invariant) and floats `6i + 4 .. 6i + 6` and `6(i + 4) + 4 ..
 /// 6(i + 4) + 6` from `f` are readable.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 unsafe fn tail(f: *const f32, i: usize) -> __m256 {
     // SAFETY: the caller's guarantee; `_mm_loadu_si64` is an unaligned 8-byte load.
     unsafe {
@@ -228,7 +228,7 @@ unsafe fn tail(f: *const f32, i: usize) -> __m256 {
 
 /// The inverse of the vertex transpose's first steps: in-half 4 x 4 transposes give
 /// colors i and i + 4 in one register, and a cross-half permute pairs neighbours.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn store_vec4s([r, g, b, a]: [__m256; 4], out: &mut [Vec4; 8]) {
     let f = out.as_mut_ptr().cast::<f32>();
     // SAFETY: AVX is available (module invariant). `Vec4` is four f32s (16 bytes, no
@@ -253,7 +253,7 @@ pub(crate) fn store_vec4s([r, g, b, a]: [__m256; 4], out: &mut [Vec4; 8]) {
 
 /// The portable pack's operations in the same order (`maxps`/`minps` operand order
 /// included, so NaN still becomes 0), on 256-bit registers.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn store_rgba8([r, g, b, a]: [__m256; 4], out: &mut [[u8; 4]; 8]) {
     // SAFETY: AVX and AVX2 are available (module invariant), and FMA where used (module
     // invariant); `out` is 32 writable bytes, stored unaligned.
@@ -271,7 +271,7 @@ pub(crate) fn store_rgba8([r, g, b, a]: [__m256; 4], out: &mut [[u8; 4]; 8]) {
 }
 
 /// One channel of `store_rgba8`, in [0, 255] as 32-bit integers.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn unorm8(v: __m256) -> __m256i {
     // SAFETY: AVX is available, and FMA where used (module invariant).
     unsafe {

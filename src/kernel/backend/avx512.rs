@@ -17,7 +17,7 @@
 //! The intrinsics below are sound only on a CPU with AVX-512F. `Avx512` is crate-private,
 //! and the crate runs kernel code on it only inside functions marked
 //! `#[target_feature(enable = "avx512f")]` (possibly with more features) that are entered
-//! after `is_x86_feature_detected!` confirmed them. Every method is `#[inline(always)]` so
+//! after `is_x86_feature_detected!` confirmed them. Every method is `#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]` so
 //! that it is compiled as part of such a function, where the intrinsics inline to one
 //! instruction each; the `unsafe` blocks below all rely on this invariant.
 
@@ -34,14 +34,14 @@ use wide::f32x8;
 pub(crate) struct Avx512(__m512);
 
 /// The register's bits, for the integer-domain forms of bitwise operations.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn bits(a: Avx512) -> __m512i {
     // SAFETY: AVX-512F is available (module invariant).
     unsafe { _mm512_castps_si512(a.0) }
 }
 
 /// A register from its bits.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn from_bits(a: __m512i) -> Avx512 {
     // SAFETY: AVX-512F is available (module invariant).
     Avx512(unsafe { _mm512_castsi512_ps(a) })
@@ -51,7 +51,7 @@ macro_rules! binary_ops {
     ($($tr:ident $m:ident $intrinsic:ident),*) => {$(
         impl $tr for Avx512 {
             type Output = Avx512;
-            #[inline(always)]
+            #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
             fn $m(self, o: Avx512) -> Avx512 {
                 // SAFETY: AVX-512F is available (module invariant).
                 Avx512(unsafe { $intrinsic(self.0, o.0) })
@@ -63,7 +63,7 @@ binary_ops!(Add add _mm512_add_ps, Sub sub _mm512_sub_ps, Mul mul _mm512_mul_ps)
 
 impl BitAnd for Avx512 {
     type Output = Avx512;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn bitand(self, o: Avx512) -> Avx512 {
         // SAFETY: AVX-512F is available (module invariant).
         from_bits(unsafe { _mm512_and_si512(bits(self), bits(o)) })
@@ -72,7 +72,7 @@ impl BitAnd for Avx512 {
 
 impl Neg for Avx512 {
     type Output = Avx512;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn neg(self) -> Avx512 {
         // Flipping the sign bit, as `wide` does: `0.0 - x` would turn -0.0 into +0.0.
         // SAFETY: AVX-512F is available (module invariant).
@@ -83,7 +83,7 @@ impl Neg for Avx512 {
 /// The methods that are one intrinsic applied to `self` and the arguments, in that order.
 macro_rules! direct_methods {
     ($($m:ident($($a:ident),*) $intrinsic:ident),* $(,)?) => {$(
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn $m(self $(, $a: Self)*) -> Self {
             // SAFETY: AVX-512F is available (module invariant).
             Avx512(unsafe { $intrinsic(self.0 $(, $a.0)*) })
@@ -96,7 +96,7 @@ macro_rules! direct_methods {
 /// one instruction (`vpternlogd` with a zeroing mask).
 macro_rules! compare_methods {
     ($($m:ident $predicate:ident),* $(,)?) => {$(
-        #[inline(always)]
+        #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
         fn $m(self, o: Self) -> Self {
             // SAFETY: AVX-512F is available (module invariant).
             Avx512(unsafe {
@@ -108,7 +108,7 @@ macro_rules! compare_methods {
 }
 
 impl Lanes for Avx512 {
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn splat(x: f32) -> Self {
         // SAFETY: AVX-512F is available (module invariant).
         Avx512(unsafe { _mm512_set1_ps(x) })
@@ -132,7 +132,7 @@ impl Lanes for Avx512 {
         simd_lt _CMP_LT_OQ,
         simd_eq _CMP_EQ_OQ,
     );
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn select(self, t: Self, f: Self) -> Self {
         // Truth table 0xCA is `mask ? t : f` per bit. Unlike `blendvps`, which reads only
         // the sign bit, this needs a true all-ones/all-zero mask, which is all the kernel
@@ -140,7 +140,7 @@ impl Lanes for Avx512 {
         // SAFETY: AVX-512F is available (module invariant).
         from_bits(unsafe { _mm512_ternarylogic_epi32::<0xCA>(bits(self), bits(t), bits(f)) })
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         // The same bit tricks as the `f32x8` impl, so the results match it for every input.
         // SAFETY: AVX-512F is available (module invariant).
@@ -159,7 +159,7 @@ impl Lanes for Avx512 {
             (Avx512(exponent), Avx512(_mm512_castsi512_ps(mantissa)))
         }
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn two_to_the(shifted: Self) -> Self {
         // SAFETY: AVX-512F is available (module invariant).
         from_bits(unsafe {
@@ -168,7 +168,7 @@ impl Lanes for Avx512 {
     }
     const BATCHES: usize = 2;
     const RSQRT_ESTIMATE_BITS: u32 = 14;
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn from_batches(get: impl Fn(usize) -> f32x8) -> Self {
         let (low, high) = (get(0).to_array(), get(1).to_array());
         // SAFETY: AVX-512F is available (module invariant); `low` and `high` are 8 readable
@@ -180,7 +180,7 @@ impl Lanes for Avx512 {
             )
         }
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn batch(self, k: usize) -> f32x8 {
         debug_assert!(k < 2);
         let (low, high) = split(self);
@@ -192,7 +192,7 @@ impl Lanes for Avx512 {
     // The layout moves work per batch, on the AVX2 backend's 256-bit code (valid here:
     // AVX-512F implies AVX2 and FMA, and the entry point enables them), and join or split
     // the halves.
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load_vertices(v: &[Vertex]) -> [Self; 6] {
         let (low, high) = v.split_at(8);
         let low = avx2::load_vertices(low.try_into().expect("16 vertices"));
@@ -206,14 +206,14 @@ impl Lanes for Avx512 {
             join(low[5], high[5]),
         ]
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
         let (low, high) = out.split_at_mut(8);
         let (r, g, b, a) = (split(r), split(g), split(b), split(a));
         avx2::store_vec4s([r.0, g.0, b.0, a.0], low.try_into().expect("16 colors"));
         avx2::store_vec4s([r.1, g.1, b.1, a.1], high.try_into().expect("16 colors"));
     }
-    #[inline(always)]
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
         let (low, high) = out.split_at_mut(8);
         let (r, g, b, a) = (split(r), split(g), split(b), split(a));
@@ -223,7 +223,7 @@ impl Lanes for Avx512 {
 }
 
 /// One register from two halves, `low` in lanes 0..8.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn join(low: __m256, high: __m256) -> Avx512 {
     // SAFETY: AVX-512F is available (module invariant). The 64-bit-lane insert is F (the
     // 32-bit-lane one is DQ) and moves the same 256 bits.
@@ -236,7 +236,7 @@ fn join(low: __m256, high: __m256) -> Avx512 {
 }
 
 /// The two halves of a register, lanes 0..8 first.
-#[inline(always)]
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn split(v: Avx512) -> (__m256, __m256) {
     // SAFETY: AVX-512F is available (module invariant).
     unsafe {

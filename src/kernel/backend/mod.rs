@@ -231,7 +231,7 @@ pub(crate) trait LaneTask {
     /// What the task returns.
     type Output;
     /// Runs the task; called inside the backend's `#[target_feature]` entry point, into
-    /// which it must inline (`#[inline(always)]`).
+    /// which it must inline (`#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]`).
     fn run<G: Lanes, U: Lanes>(self) -> Self::Output;
 }
 
