@@ -737,6 +737,9 @@ impl Prepared {
     /// debug builds it stays a call: unoptimized code gives every inlined temporary its own
     /// stack slot, and the four variants `shade_group` dispatches to, inlined into one frame,
     /// took over 2 MiB with AVX-512's four-batch groups, overflowing rayon's worker stacks.
+    /// That includes generic drivers instantiated by an unoptimized crate (a doctest, or
+    /// a user's debug build) over this crate built optimized, which `gl_lighting_unoptimized`
+    /// cannot see; `debug_assertions` (on in dev and test profiles) covers those.
     #[cfg_attr(debug_assertions, inline)]
     #[cfg_attr(not(debug_assertions), inline(always))]
     fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
