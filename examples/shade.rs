@@ -228,21 +228,25 @@ fn random_scene(seed: u64, lights: Option<usize>, vertices: usize) -> Result<Str
         .new_tree(&mut runner)
         .map_err(|e| e.to_string())?
         .current();
-    let points = strategies::points(&state, &config, vertices)
-        .new_tree(&mut runner)
-        .map_err(|e| e.to_string())?
-        .current();
+    // One point at a time: a value tree of the whole vector keeps every element's shrink
+    // state, which took 15 GiB and 78 s for 10^6 vertices.
+    let point = strategies::point(&state, &config);
     // The scene format carries a vertex color only while color material uses it.
     let colored = state.color_material.is_some();
+    let mut scene_vertices = Vec::with_capacity(vertices);
+    for _ in 0..vertices {
+        let p = point
+            .new_tree(&mut runner)
+            .map_err(|e| e.to_string())?
+            .current();
+        scene_vertices.push(SceneVertex {
+            position: p.position,
+            normal: p.normal,
+            color: colored.then_some(p.color),
+        });
+    }
     let scene = Scene {
-        vertices: points
-            .iter()
-            .map(|p| SceneVertex {
-                position: p.position,
-                normal: p.normal,
-                color: colored.then_some(p.color),
-            })
-            .collect(),
+        vertices: scene_vertices,
         state,
     };
     Ok(scene.to_json() + "\n")

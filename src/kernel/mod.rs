@@ -16,6 +16,7 @@
 //! unoptimized builds (`cfg(gl_lighting_unoptimized)`, set by the build script): there every
 //! inlined temporary would get a stack slot of its own, and a driver's frame took over a
 //! MiB with AVX-512 groups; as calls, no driver needs more than 96 KiB (`tests/stack.rs`).
+//! `Prepared::accumulate` also stays a call wherever debug assertions are on (see there).
 
 pub(crate) mod backend;
 pub(crate) mod lanes;
