@@ -17,7 +17,7 @@ use crate::kernel::prepared::Prepared;
 use crate::kernel::{Emit, GroupColors, Points};
 use crate::shader::Shader;
 use core::fmt;
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec3A, Vec4};
 use wide::f32x8;
 
 /// Points per batch: the kernel's lane count.
@@ -212,18 +212,78 @@ impl PointSource for SoaPoints<'_> {
     }
 }
 
-/// Array-of-structures points: glam positions and normals, optional colors.
+/// A glam 3-vector an [`AosPoints`] source can hold: [`Vec3`] (12 bytes) or [`Vec3A`]
+/// (16 bytes, 16-byte aligned: what glam users keep their vertices in for SIMD).
+///
+/// Both read the same three floats, so `Vec3` and `Vec3A` input give the same colors, bit for
+/// bit. The trait is sealed: the drivers know how to load exactly these two.
+pub trait AosVector: Copy + sealed::Sealed {
+    /// The vector as a [`Vec3`].
+    fn to_vec3(self) -> Vec3;
+    /// The vector with these components (the padding point of a partial batch).
+    fn from_vec3(v: Vec3) -> Self;
+}
+
+mod sealed {
+    /// Keeps [`super::AosVector`] to glam's two 3-vectors.
+    pub trait Sealed {}
+    impl Sealed for glam::Vec3 {}
+    impl Sealed for glam::Vec3A {}
+}
+
+impl AosVector for Vec3 {
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn to_vec3(self) -> Vec3 {
+        self
+    }
+
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn from_vec3(v: Vec3) -> Self {
+        v
+    }
+}
+
+impl AosVector for Vec3A {
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn to_vec3(self) -> Vec3 {
+        Vec3::from(self)
+    }
+
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn from_vec3(v: Vec3) -> Self {
+        Vec3A::from(v)
+    }
+}
+
+/// Array-of-structures points: glam positions and normals ([`Vec3`] by default, or
+/// [`Vec3A`]: see [`AosVector`]), optional colors.
+///
+/// ```
+/// use gl_lighting::glam::{Vec3, Vec3A, Vec4};
+/// use gl_lighting::{AosPoints, LightingState, Shader};
+///
+/// let shader = Shader::new(&LightingState::default())?;
+/// let (position, normal) = (vec![Vec3A::new(0.0, 0.0, -2.0)], vec![Vec3A::Z]);
+/// let mut colors = vec![Vec4::ZERO];
+/// shader.shade(&AosPoints { position: &position, normal: &normal, color: None }, &mut colors)?;
+///
+/// // The same point as `Vec3` gets the same bits.
+/// let mut from_vec3 = vec![Vec4::ZERO];
+/// shader.shade_aos(&[Vec3::new(0.0, 0.0, -2.0)], &[Vec3::Z], &mut from_vec3)?;
+/// assert_eq!(colors, from_vec3);
+/// # Ok::<(), gl_lighting::Error>(())
+/// ```
 #[derive(Clone, Copy, Debug)]
-pub struct AosPoints<'a> {
+pub struct AosPoints<'a, V: AosVector = Vec3> {
     /// Eye-space positions.
-    pub position: &'a [Vec3],
+    pub position: &'a [V],
     /// Eye-space normals.
-    pub normal: &'a [Vec3],
+    pub normal: &'a [V],
     /// Per-point colors for `GL_COLOR_MATERIAL`; `None` means white.
     pub color: Option<&'a [Vec4]>,
 }
 
-impl PointSource for AosPoints<'_> {
+impl<V: AosVector> PointSource for AosPoints<'_, V> {
     fn len(&self) -> Result<usize, ShadeError> {
         let n = self.position.len();
         check("normal", n, self.normal.len())?;
@@ -235,9 +295,12 @@ impl PointSource for AosPoints<'_> {
 
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn load(&self, start: usize, count: usize) -> PointBatch {
+        let vectors = |s: &[V], pad: Vec3| {
+            Vec3x8::from_vecs(gather(s, start, count, V::from_vec3(pad)).map(V::to_vec3))
+        };
         let mut batch = PointBatch::new(
-            Vec3x8::from_vecs(gather(self.position, start, count, PAD_POSITION)),
-            Vec3x8::from_vecs(gather(self.normal, start, count, PAD_NORMAL)),
+            vectors(self.position, PAD_POSITION),
+            vectors(self.normal, PAD_NORMAL),
         );
         if let Some(c) = self.color {
             batch.color = ColorX8::from_vecs(gather(c, start, count, Vec4::ONE));
@@ -764,11 +827,12 @@ impl Shader {
         )
     }
 
-    /// Shades glam positions and normals into `Vec4` colors (the front color sum).
-    pub fn shade_aos(
+    /// Shades glam positions and normals ([`Vec3`] or [`Vec3A`]) into `Vec4` colors (the
+    /// front color sum).
+    pub fn shade_aos<V: AosVector>(
         &self,
-        position: &[Vec3],
-        normal: &[Vec3],
+        position: &[V],
+        normal: &[V],
         out: &mut [Vec4],
     ) -> Result<(), ShadeError> {
         self.shade(

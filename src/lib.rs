@@ -146,8 +146,8 @@ pub mod verify;
 
 pub use batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
 pub use drivers::{
-    AosPoints, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError, SoaColorsMut,
-    SoaPoints, Vertex, rgba8,
+    AosPoints, AosVector, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError,
+    SoaColorsMut, SoaPoints, Vertex, rgba8,
 };
 #[doc(hidden)]
 pub use drivers::{BuiltinSource, BuiltinTarget};

@@ -83,7 +83,7 @@
 
 use crate::batch::{PointBatch, Vec3x8};
 use crate::drivers::{
-    AosPoints, LANES, Output, PointSource, ShadeError, SoaColorsMut, SoaPoints, Vertex,
+    AosPoints, AosVector, LANES, Output, PointSource, ShadeError, SoaColorsMut, SoaPoints, Vertex,
 };
 use crate::reference::{self, Shaded};
 use crate::shader::Shader;
@@ -504,13 +504,13 @@ impl Shader {
         self.shade_object(transform, &points, out)
     }
 
-    /// Shades object-space glam positions and normals into `Vec4` colors (the front color
-    /// sum).
-    pub fn shade_object_aos(
+    /// Shades object-space glam positions and normals ([`Vec3`] or `Vec3A`) into `Vec4`
+    /// colors (the front color sum).
+    pub fn shade_object_aos<V: AosVector>(
         &self,
         transform: &Transform,
-        position: &[Vec3],
-        normal: &[Vec3],
+        position: &[V],
+        normal: &[V],
         out: &mut [Vec4],
     ) -> Result<(), ShadeError> {
         let points = AosPoints {

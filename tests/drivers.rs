@@ -27,7 +27,7 @@ use gl_lighting::{
     AosPoints, ColorMaterial, ColorMaterialMode, ColorOutput, ColorTarget, Face, LightingState,
     Outputs, ShadeError, Shader, SoaColorsMut, SoaPoints, Vertex, rgba8,
 };
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec3A, Vec4};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
 
@@ -68,6 +68,9 @@ struct Input {
     points: Vec<Point>,
     position: Vec<Vec3>,
     normal: Vec<Vec3>,
+    /// The same positions and normals as `Vec3A`.
+    position_a: Vec<Vec3A>,
+    normal_a: Vec<Vec3A>,
     color: Vec<Vec4>,
     vertices: Vec<Vertex>,
     soa: [Vec<f32>; 10],
@@ -102,6 +105,8 @@ impl Input {
         ];
         Self {
             points,
+            position_a: position.iter().copied().map(Vec3A::from).collect(),
+            normal_a: normal.iter().copied().map(Vec3A::from).collect(),
             position,
             normal,
             color,
@@ -114,6 +119,14 @@ impl Input {
         AosPoints {
             position: &self.position,
             normal: &self.normal,
+            color: with_color.then_some(self.color.as_slice()),
+        }
+    }
+
+    fn aos_a(&self, with_color: bool) -> AosPoints<'_, Vec3A> {
+        AosPoints {
+            position: &self.position_a,
+            normal: &self.normal_a,
             color: with_color.then_some(self.color.as_slice()),
         }
     }
@@ -236,6 +249,22 @@ fn every_layout_and_output_matches_the_reference_at_every_length() {
                     &colored,
                     &[(ColorOutput::Color, &aos_colored)],
                     "AoS with colors",
+                );
+                // Vec3A input reads the same floats: the same bits, with and without colors.
+                let mut aligned = vec![Vec4::NAN; n];
+                shader.shade(&input.aos_a(true), &mut aligned).unwrap();
+                assert_eq!(
+                    bits(&aligned),
+                    bits(&aos_colored),
+                    "Vec3A vs Vec3, {n} points"
+                );
+                shader
+                    .shade_aos(&input.position_a, &input.normal_a, &mut aligned)
+                    .unwrap();
+                assert_eq!(
+                    bits(&aligned),
+                    bits(&aos),
+                    "shade_aos Vec3A vs Vec3, {n} points"
                 );
                 let mut interleaved = vec![Vec4::NAN; n];
                 shader
@@ -411,6 +440,8 @@ fn mismatched_lengths_are_errors_that_write_nothing() {
         ..input.aos(false)
     };
     let r = shader.shade(&short, out.as_mut_slice());
+    assert_mismatch(r, "normal", n, n - 1, &sentinel, &out);
+    let r = shader.shade_aos(&input.position_a, &input.normal_a[1..], out.as_mut_slice());
     assert_mismatch(r, "normal", n, n - 1, &sentinel, &out);
     let short = AosPoints {
         color: Some(&input.color[..n - 2]),

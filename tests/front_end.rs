@@ -15,7 +15,7 @@ use gl_lighting::{
     LightModel, LightingState, Material, Outputs, ShadeError, Shader, SoaColorsMut, Vertex, verify,
 };
 use glam::camera::rh::{proj::opengl::perspective, view::look_at_mat4};
-use glam::{Mat3, Mat4, Quat, Vec3, Vec4};
+use glam::{Mat3, Mat4, Quat, Vec3, Vec3A, Vec4};
 use proptest::prelude::*;
 
 fn transform(modelview: Mat4) -> Transform {
@@ -648,6 +648,13 @@ fn tails(normalize: bool) {
         // Colorless drivers (color material then tracks white).
         let mut aos = vec![Vec4::ZERO; len];
         shader.shade_object_aos(&t, &p, &n, &mut aos).unwrap();
+        let (pa, na): (Vec<Vec3A>, Vec<Vec3A>) = p
+            .iter()
+            .zip(&n)
+            .map(|(&p, &n)| (Vec3A::from(p), Vec3A::from(n)))
+            .unzip();
+        let mut aligned = vec![Vec4::ZERO; len];
+        shader.shade_object_aos(&t, &pa, &na, &mut aligned).unwrap();
         let mut from_vertices = vec![Vec4::ZERO; len];
         shader
             .shade_object_vertices(&t, &vertices, &mut from_vertices)
@@ -700,6 +707,7 @@ fn tails(normalize: bool) {
             let tinted = full_batch(&shader, &t, p[i], n[i], c[i]);
             let at = format!("normalize {normalize}, len {len}, point {i}");
             assert_eq!(aos[i], white.0, "aos {at}");
+            assert_eq!(aligned[i], white.0, "aos Vec3A {at}");
             assert_eq!(from_vertices[i], white.0, "vertices {at}");
             assert_eq!(Vec4::new(r[i], g[i], b[i], a[i]), white.0, "soa {at}");
             assert_eq!(colored[i], tinted.0, "front end {at}");
