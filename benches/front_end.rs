@@ -2,7 +2,7 @@
 //! input.
 //!
 //! Ids: `front_end/{scenario}/{n}/{path}` for the `spot8` (eight attenuated spotlights,
-//! local viewer) and `dir1` (one directional light) scenarios of `benches/scenarios.json`,
+//! local viewer) and `dir1` (one directional light) scenarios of `scenarios::BENCHMARK_SCENARIOS`,
 //! n = 4096 (input and output stay in L2), and paths
 //!
 //! - `eye`: the scenario's eye-space points, `Shader::shade_soa` (SoA in, SoA colors out);
@@ -21,17 +21,13 @@
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
+use gl_lighting::glam;
 use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
 use gl_lighting::transform::{Transform, TransformState, VertexOutputs};
 use gl_lighting::{Shader, SoaColorsMut, Vertex, instruction_set};
 use glam::{Mat3, Mat4, Quat, Vec3, Vec4};
 use std::hint::black_box;
 use std::time::Duration;
-
-const SCENARIOS_JSON: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/benches/scenarios.json"
-));
 
 const SCENARIOS: [&str; 2] = ["spot8", "dir1"];
 const N: usize = 4096;
@@ -96,7 +92,7 @@ fn max_difference(a: &[Vec<f32>; 4], b: &[Vec<f32>; 4]) -> f32 {
 
 fn front_end(c: &mut Criterion) {
     eprintln!("gl-lighting kernel instruction set: {}", instruction_set());
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let mv = modelview();
     let transform = Transform::new(&TransformState {
         modelview: mv,

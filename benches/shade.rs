@@ -1,14 +1,14 @@
 //! Lighting throughput on the benchmark scenarios, per path, and the machine's copy
 //! bandwidth for comparison.
 //!
-//! Ids: `shade/{scenario}/{n}/{path}` with the five scenarios of `benches/scenarios.json`,
+//! Ids: `shade/{scenario}/{n}/{path}` with the five scenarios of `scenarios::BENCHMARK_SCENARIOS`,
 //! n = 4096 and 1048576 (the first n points of its vertex generator), and paths
 //!
 //! - `reference`: `reference::shade` per point, interleaved input, colors into a `Vec<Vec4>`;
 //! - `soa`: `SoaPoints` in, `SoaColorsMut` out;
 //! - `aos`: `[Vertex]` (interleaved, 24 bytes) in, `[Vec4]` out;
 //! - `rgba8`: `SoaPoints` in, `[[u8; 4]]` out;
-//! - `par` (feature `rayon`): `Shader::shade_par`, `SoaPoints` in, `SoaColorsMut` out, on
+//! - `par`: `Shader::shade_par`, `SoaPoints` in, `SoaColorsMut` out, on
 //!   rayon's global pool (one thread per core);
 //!
 //! throughput in points. `memory/copy/{bytes}` copies a buffer as large as the input plus
@@ -22,16 +22,12 @@
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput};
 use criterion::{criterion_group, criterion_main};
+use gl_lighting::glam;
 use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
 use gl_lighting::{Backend, Shader, SoaColorsMut, Vertex, instruction_set, reference};
 use glam::{Vec3, Vec4};
 use std::hint::black_box;
 use std::time::Duration;
-
-const SCENARIOS_JSON: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/benches/scenarios.json"
-));
 
 /// Points per pass: one that stays in the L2 cache (4096 * 40 bytes = 160 KiB) and the
 /// scenario file's default.
@@ -101,7 +97,7 @@ fn shade(c: &mut Criterion) {
         Backend::selected().name(),
         instruction_set()
     );
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let shaders: Vec<Shader> = file
         .scenarios
         .iter()
@@ -133,7 +129,6 @@ fn shade(c: &mut Criterion) {
             group.bench_function("rgba8", |b| {
                 b.iter(|| shader.shade(black_box(&input.soa.points()), &mut out.rgba8[..]))
             });
-            #[cfg(feature = "rayon")]
             group.bench_function("par", |b| {
                 b.iter(|| shader.shade_par(black_box(&input.soa.points()), out.soa_mut()))
             });
@@ -191,7 +186,7 @@ fn smooth_points(state: &gl_lighting::LightingState, n: usize) -> Vec<Vertex> {
 /// and on [`smooth_points`]; equal speeds show the kernel's cost does not depend on the
 /// data (no subnormal arithmetic).
 fn data(c: &mut Criterion) {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let n = 4096;
     let generator = file.generator.vertices(n);
     let mut out = vec![Vec4::ZERO; n];
@@ -215,7 +210,7 @@ fn data(c: &mut Criterion) {
 /// for n = 4, 16, 64: a fresh `Shader` and one draw of n points, as a GL emulation layer
 /// does when the state changes between small draws.
 fn prepare(c: &mut Criterion) {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let vertices = file.generator.vertices(64);
     let mut out = vec![Vec4::ZERO; 64];
     let mut group = c.benchmark_group("prepare");
@@ -248,7 +243,7 @@ fn prepare(c: &mut Criterion) {
 /// `backend/{name}/{scenario}/4096`: the `aos` path on every backend this CPU runs, side by
 /// side in one run.
 fn backends(c: &mut Criterion) {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let n = 4096;
     let vertices = file.generator.vertices(n);
     let mut out = vec![Vec4::ZERO; n];

@@ -175,8 +175,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let file = ScenarioFile::from_json(include_str!("../benches/scenarios.json"))
-        .expect("the bundled scenario file loads");
+    let file = ScenarioFile::benchmark();
     let spot = measure(&file, "spot8");
     let dir = measure(&file, "dir8");
     let column = |m: &[(f64, f64)], simd: bool| -> Vec<f64> {

@@ -2,8 +2,9 @@
 //!
 //! The crate's benchmarks light the points of one fixed, portable sequence so that their
 //! numbers compare with other implementations run on the same scenes and points. The
-//! sequence and the scenes are defined by the scenario file `benches/scenarios.json`
-//! (format `gl-lighting-bench-scenarios-1`); this module implements both halves:
+//! sequence and the scenes are defined by one scenario file, [`BENCHMARK_SCENARIOS`]
+//! (format `gl-lighting-bench-scenarios-1`, built into the crate so that anything that
+//! compares with the benchmarks reads the same file); this module implements both halves:
 //!
 //! - [`VertexGenerator`]: the `splitmix64-box-rejection-v1` generator. Every step is exact
 //!   or a single correctly rounded IEEE f32 operation (no fused multiply-add, no libm), so
@@ -27,6 +28,11 @@
 //! ```
 
 use crate::drivers::{SoaPoints, Vertex};
+
+/// The benchmark scenario file, as JSON: the five scenes `dir1`, `dir8`, `point1`, `spot8`
+/// and `full8`, the vertex generator's parameters and its check values. Parse it with
+/// `ScenarioFile::benchmark` (feature `serde`).
+pub const BENCHMARK_SCENARIOS: &str = include_str!("scenarios.json");
 
 /// The `format` value of a scenario file this module reads.
 pub const FORMAT: &str = "gl-lighting-bench-scenarios-1";
@@ -90,7 +96,7 @@ pub struct VertexGenerator {
 }
 
 impl VertexGenerator {
-    /// The parameters of `benches/scenarios.json`: seed 20240601, positions in
+    /// The parameters of [`BENCHMARK_SCENARIOS`]: seed 20240601, positions in
     /// [-4, 4] x [-4, 4] x [-10, -2] (in front of the eye), `normal_min_r2` = 0.01.
     pub const BENCH: Self = Self {
         seed: 20_240_601,
@@ -319,7 +325,7 @@ mod file {
         pub fnv1a64: u64,
     }
 
-    /// A parsed scenario file (`benches/scenarios.json`).
+    /// A parsed scenario file, such as [`BENCHMARK_SCENARIOS`](super::BENCHMARK_SCENARIOS).
     #[derive(Clone, Debug, PartialEq)]
     pub struct ScenarioFile {
         /// The file's description.
@@ -397,6 +403,15 @@ mod file {
     }
 
     impl ScenarioFile {
+        /// The benchmark scenarios, [`BENCHMARK_SCENARIOS`](super::BENCHMARK_SCENARIOS),
+        /// parsed.
+        #[must_use]
+        pub fn benchmark() -> Self {
+            // The file is part of the crate and its tests parse it: an error here is a bug
+            // in the crate, not bad input.
+            Self::from_json(super::BENCHMARK_SCENARIOS).expect("the built-in scenario file parses")
+        }
+
         /// Parses a scenario file and every scene in it.
         pub fn from_json(json: &str) -> Result<Self, ScenarioError> {
             let de = &mut serde_json::Deserializer::from_str(json);

@@ -78,15 +78,10 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 /// partial batch, and 7 is nothing but one.
 const SIZES: [usize; 3] = [1000, 1003, 7];
 
-const SCENARIOS_JSON: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/benches/scenarios.json"
-));
-
 /// One directional light, eight spot lights, and the two-sided eight-light scenario, so
 /// that the kernel's optional paths run too.
 fn states() -> Vec<(&'static str, LightingState)> {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("the bench scenario file parses");
+    let file = ScenarioFile::benchmark();
     ["dir1", "spot8", "full8"]
         .into_iter()
         .map(|name| {

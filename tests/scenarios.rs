@@ -5,10 +5,7 @@ use gl_lighting::Vertex;
 use gl_lighting::scenarios::{SoaVertices, SplitMix64, VertexGenerator, fnv1a64, vertex_fnv1a64};
 
 #[cfg(feature = "serde")]
-const SCENARIOS_JSON: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/benches/scenarios.json"
-));
+use gl_lighting::scenarios::BENCHMARK_SCENARIOS as SCENARIOS_JSON;
 
 fn bits(v: &Vertex) -> [u32; 6] {
     let [px, py, pz] = v.position;

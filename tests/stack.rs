@@ -47,11 +47,7 @@ const DRIVERS: [&str; 13] = [
 /// The heaviest kernel variant: eight spot lights, two-sided with separate specular (the
 /// bench scenario full8), and color material on both faces.
 fn state() -> LightingState {
-    let file = ScenarioFile::from_json(include_str!(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/benches/scenarios.json"
-    )))
-    .expect("the bench scenario file parses");
+    let file = ScenarioFile::benchmark();
     let mut state = file.scenario("full8").expect("full8").state.clone();
     state.color_material = Some(ColorMaterial {
         face: Face::FrontAndBack,

@@ -12,11 +12,6 @@ use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
 use gl_lighting::{AosPoints, Shader, SoaColorsMut, Vertex};
 use glam::{Vec3, Vec4};
 
-const SCENARIOS_JSON: &str = include_str!(concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/benches/scenarios.json"
-));
-
 /// Not a multiple of 8 or 16, so every driver also shades a partial last batch.
 const N: usize = 20_003;
 
@@ -148,7 +143,7 @@ fn assert_same(what: &str, got: &Results, want: &Results) {
 }
 
 fn load() -> ScenarioFile {
-    ScenarioFile::from_json(SCENARIOS_JSON).expect("the bench scenario file parses")
+    ScenarioFile::benchmark()
 }
 
 #[test]
