@@ -3,19 +3,24 @@
 //! batches and a partial last batch alike. A counting global allocator records each
 //! thread's allocations, so tests running in parallel do not see each other's.
 //!
-//! `shade_par` is left out on purpose: rayon may allocate (job queues, the lazily built
-//! global pool), which is not the crate's hot path.
+//! Every driver of `tests/common/drivers.rs` is checked except two, on purpose, neither of
+//! them the crate's hot path: `shade_par_with`, since rayon may allocate (job queues, the
+//! lazily built global pool), and `terms_batch`, whose per-term breakdown holds one `Vec`
+//! of terms per face and point.
 
 #![cfg(feature = "serde")]
 
 mod common;
+#[path = "common/drivers.rs"]
+mod drivers;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use gl_lighting::scenarios::{ScenarioFile, SoaVertices, VertexGenerator};
-use gl_lighting::{AosPoints, ColorOutput, LightingState, Outputs, Shader, SoaColorsMut, Vertex};
-use glam::{Vec3, Vec4};
+use drivers::{Inputs, Targets};
+use gl_lighting::scenarios::ScenarioFile;
+use gl_lighting::{ColorOutput, LightingState, Outputs, Shader};
+use glam::Vec4;
 
 thread_local! {
     // A const initializer and a type without `Drop`: reading it never allocates or
@@ -111,89 +116,37 @@ fn shading_allocates_nothing() {
 
 fn check(shader: &Shader, state_name: &str, n: usize) {
     let backend = shader.backend().name();
-    let vertices: Vec<Vertex> = VertexGenerator::BENCH.vertices(n);
-    let soa = SoaVertices::from_vertices(&vertices);
-    let position: Vec<Vec3> = vertices.iter().map(|v| Vec3::from(v.position)).collect();
-    let normal: Vec<Vec3> = vertices.iter().map(|v| Vec3::from(v.normal)).collect();
-    let color = vec![Vec4::new(0.5, 0.25, 1.0, 0.75); n];
-    let mut channels = [vec![0.0f32; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut vec4s = vec![Vec4::ZERO; n];
-    let mut rgba8 = vec![[0u8; 4]; n];
+    let inputs = Inputs::bench(n);
+    let mut targets = Targets::new(n);
+    // Building an `Outputs` boxes its targets, so it is built outside the counted calls;
+    // only shading through it must not allocate.
     let mut streams = vec![vec![Vec4::ZERO; n]; ColorOutput::ALL.len()];
-
-    let assert_none = |driver: &str, f: &mut dyn FnMut()| {
+    let mut outputs = Outputs::new();
+    for (o, s) in ColorOutput::ALL.iter().zip(streams.iter_mut()) {
+        outputs = outputs.with(*o, s.as_mut_slice());
+    }
+    for driver in drivers::drivers().filter(|&d| d != drivers::PAR && d != "terms_batch") {
         // Twice: a first call that set something up lazily would pass as "once", but a
         // per-call allocation shows in either.
         for call in 1..=2 {
-            let count = allocations_in(&mut *f);
+            let count = allocations_in(|| {
+                drivers::run(shader, driver, &inputs, &mut targets, &mut outputs)
+                    .expect("equal lengths");
+            });
             assert_eq!(
                 count, 0,
                 "{state_name}, {backend}, n = {n}, {driver}: call {call} allocated {count} times"
             );
         }
-    };
-
-    assert_none("shade SoA -> SoA colors", &mut || {
-        let [r, g, b, a] = &mut channels;
-        shader
-            .shade(&soa.points(), &mut SoaColorsMut { r, g, b, a })
-            .expect("equal lengths");
-    });
-    assert_none("shade_soa", &mut || {
-        let [r, g, b, a] = &mut channels;
-        let p = soa.points();
-        shader
-            .shade_soa(p.position, p.normal, &mut SoaColorsMut { r, g, b, a })
-            .expect("equal lengths");
-    });
-    assert_none("shade_aos", &mut || {
-        shader
-            .shade_aos(&position, &normal, &mut vec4s)
-            .expect("equal lengths");
-    });
-    assert_none("shade AoS with colors -> Vec4", &mut || {
-        let points = AosPoints {
-            position: &position,
-            normal: &normal,
-            color: Some(&color),
-        };
-        shader
-            .shade(&points, &mut vec4s[..])
-            .expect("equal lengths");
-    });
-    assert_none("shade_vertices", &mut || {
-        shader
-            .shade_vertices(&vertices, &mut vec4s)
-            .expect("equal lengths");
-    });
-    assert_none("shade [Vertex] -> RGBA8", &mut || {
-        shader
-            .shade(&vertices[..], &mut rgba8[..])
-            .expect("equal lengths");
-    });
-    assert_none("shade SoA -> RGBA8", &mut || {
-        shader
-            .shade(&soa.points(), &mut rgba8[..])
-            .expect("equal lengths");
-    });
-
-    // Building an `Outputs` boxes its targets, so it is built outside the counted call;
-    // only shading through it must not allocate.
-    let mut outputs = Outputs::new();
-    for (o, s) in ColorOutput::ALL.iter().zip(streams.iter_mut()) {
-        outputs = outputs.with(*o, s.as_mut_slice());
     }
-    assert_none("shade [Vertex] -> Outputs (all six)", &mut || {
-        shader
-            .shade(&vertices[..], &mut outputs)
-            .expect("equal lengths");
-    });
     drop(outputs);
 
     // Shading really wrote something: an all-zero result would also come from a driver
     // that returned early.
     assert!(
-        streams[0].iter().any(|c| *c != Vec4::ZERO) && rgba8.iter().any(|c| *c != [0; 4]),
+        streams[0].iter().any(|c| *c != Vec4::ZERO)
+            && targets.rgba8.iter().any(|c| *c != [0; 4])
+            && targets.clip.iter().any(|c| *c != Vec4::ZERO),
         "{state_name}, {backend}, n = {n}: nothing was shaded"
     );
 }

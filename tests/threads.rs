@@ -142,13 +142,21 @@ fn assert_same(what: &str, got: &Results, want: &Results) {
     assert!(got == want, "{what}: results differ");
 }
 
-fn load() -> ScenarioFile {
-    ScenarioFile::benchmark()
+/// Runs `f` on `threads` threads at once and collects what each returned, in thread order.
+fn on_threads<T: Send>(threads: usize, f: impl Fn() -> T + Sync) -> Vec<T> {
+    std::thread::scope(|s| {
+        // Spawn every thread before joining any, so that they really run together.
+        let handles: Vec<_> = (0..threads).map(|_| s.spawn(&f)).collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a thread panicked"))
+            .collect()
+    })
 }
 
 #[test]
 fn every_driver_gives_the_same_bits_from_many_threads_sharing_one_shader() {
-    let file = load();
+    let file = ScenarioFile::benchmark();
     let input = Input::new(&file, N);
     for name in SCENARIOS {
         let state = &file.scenario(name).expect("a bench scenario").state;
@@ -163,17 +171,7 @@ fn every_driver_gives_the_same_bits_from_many_threads_sharing_one_shader() {
                     "{name}, {backend}: the back color sum is all zero"
                 );
             }
-            let shader = &shader;
-            let input = &input;
-            let got: Vec<Results> = std::thread::scope(|s| {
-                let handles: Vec<_> = (0..THREADS)
-                    .map(|_| s.spawn(move || shade_every_driver(shader, input)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().expect("a shading thread panicked"))
-                    .collect()
-            });
+            let got = on_threads(THREADS, || shade_every_driver(&shader, &input));
             for (t, got) in got.iter().enumerate() {
                 assert_same(
                     &format!("{name}, {backend}, thread {t} of {THREADS}"),
@@ -227,7 +225,7 @@ mod par {
 
     #[test]
     fn shade_par_matches_shade_on_a_private_pool_and_from_plain_threads() {
-        let file = load();
+        let file = ScenarioFile::benchmark();
         let vertices = file.generator.vertices(N);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(3)
@@ -242,17 +240,7 @@ mod par {
                 let got = pool.install(|| parallel(&shader, &vertices));
                 assert_par(&format!("{name}, {backend}, 3-thread pool"), &got, &want);
 
-                let shader = &shader;
-                let vertices = &vertices[..];
-                let got: Vec<_> = std::thread::scope(|s| {
-                    let handles: Vec<_> = (0..4)
-                        .map(|_| s.spawn(move || parallel(shader, vertices)))
-                        .collect();
-                    handles
-                        .into_iter()
-                        .map(|h| h.join().expect("a shade_par caller panicked"))
-                        .collect()
-                });
+                let got = on_threads(4, || parallel(&shader, &vertices));
                 for (t, got) in got.iter().enumerate() {
                     assert_par(
                         &format!("{name}, {backend}, caller thread {t} of 4"),

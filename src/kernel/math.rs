@@ -211,23 +211,19 @@ impl Exponent {
     /// `x^s` for x >= 0, saturating at [`FACTOR_LIMIT`], flushed to 0 below [`FLUSH_LIMIT`].
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn pow<L: Lanes>(self, x: L) -> L {
+        let power = self.pow_cosine(x);
+        // Of the three, only the squaring chain can exceed the limit: x^0 is 1 and the
+        // general power saturates itself.
         match self {
-            Exponent::Zero => L::splat(1.0),
-            Exponent::Integer { n, floor } => powi(x & x.simd_ge(L::splat(floor)), n),
-            Exponent::General { s, floor } => pow(x, s, floor),
+            Exponent::Integer { .. } => power.fast_min(L::splat(FACTOR_LIMIT)),
+            Exponent::Zero | Exponent::General { .. } => power,
         }
     }
 }
 
-/// `x^n` by repeated squaring, saturating at [`FACTOR_LIMIT`]. Its relative error is at most
-/// about n/2 ulp, inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush
-/// small bases first, so that no square in the chain is subnormal.
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn powi<L: Lanes>(x: L, n: u32) -> L {
-    squarings(x, n).fast_min(L::splat(FACTOR_LIMIT))
-}
-
-/// `x^n` by repeated squaring, unsaturated.
+/// `x^n` by repeated squaring, unsaturated. Its relative error is at most about n/2 ulp,
+/// inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush small bases
+/// first, so that no square in the chain is subnormal.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn squarings<L: Lanes>(x: L, n: u32) -> L {
     // Skip the trailing zero bits first, so the common powers of two are pure squaring.
@@ -334,7 +330,7 @@ mod tests {
     }
 
     #[test]
-    fn powi_matches_f64() {
+    fn integer_powers_match_f64() {
         let (mut worst, mut worst_scaled) = (0.0f64, 0.0f64);
         for n in 1..=128u32 {
             for i in 0..=20_000 {
@@ -351,10 +347,10 @@ mod tests {
                 worst_scaled = worst_scaled.max(err / (f64::from(n) * 2.4e-7));
             }
         }
-        println!("powi: worst {worst:.2e}, worst / (n x 2.4e-7) = {worst_scaled:.2}");
+        println!("integer powers: worst {worst:.2e}, worst / (n x 2.4e-7) = {worst_scaled:.2}");
         assert!(
             worst_scaled < 1.0,
-            "powi error {worst:e} exceeds n x 2.4e-7"
+            "integer power error {worst:e} exceeds n x 2.4e-7"
         );
         assert_eq!(lanes(|v| Exponent::new(128.0).pow(v), 2.0), FACTOR_LIMIT);
         assert_eq!(lanes(|v| Exponent::new(39.0).pow(v), 2.0), 2f32.powi(39));
