@@ -19,7 +19,7 @@ use std::cell::Cell;
 
 use drivers::{Inputs, Targets};
 use gl_lighting::scenarios::ScenarioFile;
-use gl_lighting::{ColorOutput, LightingState, Outputs, Shader};
+use gl_lighting::{LightingState, Shader};
 use glam::Vec4;
 
 thread_local! {
@@ -120,11 +120,8 @@ fn check(shader: &Shader, state_name: &str, n: usize) {
     let mut targets = Targets::new(n);
     // Building an `Outputs` boxes its targets, so it is built outside the counted calls;
     // only shading through it must not allocate.
-    let mut streams = vec![vec![Vec4::ZERO; n]; ColorOutput::ALL.len()];
-    let mut outputs = Outputs::new();
-    for (o, s) in ColorOutput::ALL.iter().zip(streams.iter_mut()) {
-        outputs = outputs.with(*o, s.as_mut_slice());
-    }
+    let mut streams = drivers::streams(n);
+    let mut outputs = drivers::every_output(&mut streams);
     for driver in drivers::drivers().filter(|&d| d != drivers::PAR && d != "terms_batch") {
         // Twice: a first call that set something up lazily would pass as "once", but a
         // per-call allocation shows in either.

@@ -17,10 +17,7 @@ use std::process::Command;
 
 use drivers::{Inputs, Targets};
 use gl_lighting::scenarios::ScenarioFile;
-use gl_lighting::{
-    Backend, ColorMaterial, ColorMaterialMode, ColorOutput, Face, LightingState, Outputs, Shader,
-};
-use glam::Vec4;
+use gl_lighting::{Backend, ColorMaterial, ColorMaterialMode, Face, LightingState, Shader};
 
 /// The budget every driver must fit, whatever the build.
 const BUDGET: usize = 512 * 1024;
@@ -50,11 +47,8 @@ fn run(shader: &Shader, name: &str) {
     }
     let inputs = Inputs::bench(N);
     let mut targets = Targets::new(N);
-    let mut streams = vec![vec![Vec4::ZERO; N]; ColorOutput::ALL.len()];
-    let mut outputs = Outputs::new();
-    for (o, s) in ColorOutput::ALL.iter().zip(streams.iter_mut()) {
-        outputs = outputs.with(*o, s.as_mut_slice());
-    }
+    let mut streams = drivers::streams(N);
+    let mut outputs = drivers::every_output(&mut streams);
     drivers::run(shader, name, &inputs, &mut targets, &mut outputs).expect("equal lengths");
     drop(outputs);
     std::hint::black_box((&targets.vec4s, &targets.rgba8, &streams));

@@ -4,7 +4,9 @@
 
 use gl_lighting::scenarios::{SoaVertices, VertexGenerator};
 use gl_lighting::transform::{Transform, TransformState, VertexOutputs};
-use gl_lighting::{AosPoints, Outputs, PointBatch, ShadeError, Shader, SoaColorsMut, Vertex};
+use gl_lighting::{
+    AosPoints, ColorOutput, Outputs, PointBatch, ShadeError, Shader, SoaColorsMut, Vertex,
+};
 use glam::{Mat4, Vec3, Vec3A, Vec4};
 
 /// The driver that needs feature `rayon`.
@@ -102,6 +104,21 @@ impl Targets {
             eye_normal: vec![Vec3::ZERO; n],
         }
     }
+}
+
+/// One `Vec4` stream per [`ColorOutput`], `n` each, for [`every_output`].
+pub fn streams(n: usize) -> Vec<Vec<Vec4>> {
+    vec![vec![Vec4::ZERO; n]; ColorOutput::ALL.len()]
+}
+
+/// An [`Outputs`] writing every [`ColorOutput`], each into its stream of `streams`.
+pub fn every_output(streams: &mut [Vec<Vec4>]) -> Outputs<'_> {
+    ColorOutput::ALL
+        .iter()
+        .zip(streams)
+        .fold(Outputs::new(), |outputs, (o, s)| {
+            outputs.with(*o, s.as_mut_slice())
+        })
 }
 
 /// Runs driver `name` on `inputs` into `targets`; the `Outputs` driver writes into
