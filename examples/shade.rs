@@ -211,45 +211,12 @@ fn compare(other_path: &str, scene_path: &str, stdout: &mut dyn Write) -> Result
 
 #[cfg(feature = "proptest")]
 fn random_scene(seed: u64, lights: Option<usize>, vertices: usize) -> Result<String, String> {
-    use gl_lighting::scene::SceneVertex;
     use gl_lighting::strategies::{self, Config};
-    use proptest::strategy::{Strategy, ValueTree};
-    use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
-
-    let mut key = [0u8; 32];
-    key[..8].copy_from_slice(&seed.to_le_bytes());
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &key);
-    let mut runner = TestRunner::new_with_rng(Default::default(), rng);
     let config = match lights {
         Some(n) => Config::default().with_lights(n),
         None => Config::default(),
     };
-    let state = strategies::lighting_state(&config)
-        .new_tree(&mut runner)
-        .map_err(|e| e.to_string())?
-        .current();
-    // One point at a time: a value tree of the whole vector keeps every element's shrink
-    // state, which took 15 GiB and 78 s for 10^6 vertices.
-    let point = strategies::point(&state, &config);
-    // The scene format carries a vertex color only while color material uses it.
-    let colored = state.color_material.is_some();
-    let mut scene_vertices = Vec::with_capacity(vertices);
-    for _ in 0..vertices {
-        let p = point
-            .new_tree(&mut runner)
-            .map_err(|e| e.to_string())?
-            .current();
-        scene_vertices.push(SceneVertex {
-            position: p.position,
-            normal: p.normal,
-            color: colored.then_some(p.color),
-        });
-    }
-    let scene = Scene {
-        vertices: scene_vertices,
-        state,
-    };
-    Ok(scene.to_json() + "\n")
+    Ok(strategies::random_scene(seed, &config, vertices)?.to_json() + "\n")
 }
 
 #[cfg(not(feature = "proptest"))]

@@ -817,6 +817,52 @@ pub fn state_and_points(
         .boxed()
 }
 
+/// A random valid scene of `vertices` points from a seed, the same for the same seed and
+/// configuration (feature `serde` as well): the state from [`lighting_state`], then each
+/// point from [`point`], drawn one at a time with one ChaCha generator keyed by the seed.
+/// This is what `shade --random-scene` writes; other tools replaying random scenes use it so
+/// that a seed names the same scene everywhere. Vertices carry a color only while color
+/// material uses it, as the scene format asks.
+#[cfg(feature = "serde")]
+pub fn random_scene(
+    seed: u64,
+    config: &Config,
+    vertices: usize,
+) -> Result<crate::scene::Scene, String> {
+    use crate::scene::{Scene, SceneVertex};
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
+
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &key);
+    let mut runner = TestRunner::new_with_rng(Default::default(), rng);
+    let state = lighting_state(config)
+        .new_tree(&mut runner)
+        .map_err(|e| e.to_string())?
+        .current();
+    // One point at a time: a value tree of the whole vector keeps every element's shrink
+    // state, which took 15 GiB and 78 s for 10^6 vertices.
+    let point = point(&state, config);
+    let colored = state.color_material.is_some();
+    let mut scene_vertices = Vec::with_capacity(vertices);
+    for _ in 0..vertices {
+        let p = point
+            .new_tree(&mut runner)
+            .map_err(|e| e.to_string())?
+            .current();
+        scene_vertices.push(SceneVertex {
+            position: p.position,
+            normal: p.normal,
+            color: colored.then_some(p.color),
+        });
+    }
+    Ok(Scene {
+        vertices: scene_vertices,
+        state,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
