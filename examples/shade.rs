@@ -216,7 +216,8 @@ fn random_scene(seed: u64, lights: Option<usize>, vertices: usize) -> Result<Str
         Some(n) => Config::default().with_lights(n),
         None => Config::default(),
     };
-    Ok(strategies::random_scene(seed, &config, vertices)?.to_json() + "\n")
+    let scene = strategies::random_scene(seed, &config, vertices).map_err(|e| e.to_string())?;
+    Ok(scene.to_json() + "\n")
 }
 
 #[cfg(not(feature = "proptest"))]

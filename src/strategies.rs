@@ -828,7 +828,7 @@ pub fn random_scene(
     seed: u64,
     config: &Config,
     vertices: usize,
-) -> Result<crate::scene::Scene, String> {
+) -> Result<crate::scene::Scene, proptest::test_runner::Reason> {
     use crate::scene::{Scene, SceneVertex};
     use proptest::strategy::ValueTree;
     use proptest::test_runner::{RngAlgorithm, TestRng, TestRunner};
@@ -837,20 +837,14 @@ pub fn random_scene(
     key[..8].copy_from_slice(&seed.to_le_bytes());
     let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &key);
     let mut runner = TestRunner::new_with_rng(Default::default(), rng);
-    let state = lighting_state(config)
-        .new_tree(&mut runner)
-        .map_err(|e| e.to_string())?
-        .current();
+    let state = lighting_state(config).new_tree(&mut runner)?.current();
     // One point at a time: a value tree of the whole vector keeps every element's shrink
     // state, which took 15 GiB and 78 s for 10^6 vertices.
     let point = point(&state, config);
     let colored = state.color_material.is_some();
     let mut scene_vertices = Vec::with_capacity(vertices);
     for _ in 0..vertices {
-        let p = point
-            .new_tree(&mut runner)
-            .map_err(|e| e.to_string())?
-            .current();
+        let p = point.new_tree(&mut runner)?.current();
         scene_vertices.push(SceneVertex {
             position: p.position,
             normal: p.normal,
@@ -866,6 +860,21 @@ pub fn random_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn random_scenes_are_a_function_of_the_seed() {
+        let config = Config::default().with_lights(3);
+        let a = random_scene(7, &config, 50).unwrap();
+        assert_eq!(a.vertices.len(), 50);
+        assert_eq!(a.state.lights.len(), 3);
+        assert_eq!(a.state.validate(), Ok(()));
+        // Colors exactly when color material reads them.
+        let colored = a.state.color_material.is_some();
+        assert!(a.vertices.iter().all(|v| v.color.is_some() == colored));
+        assert_eq!(a, random_scene(7, &config, 50).unwrap());
+        assert_ne!(a, random_scene(8, &config, 50).unwrap());
+    }
     use crate::reference;
     use proptest::test_runner::{Config as RunnerConfig, TestRunner};
 

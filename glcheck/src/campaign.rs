@@ -52,7 +52,7 @@ pub fn config_for(seed: u64) -> Config {
 
 /// The campaign's scene of `seed`.
 pub fn scene_for(seed: u64, vertices: usize) -> Result<Scene, String> {
-    strategies::random_scene(seed, &config_for(seed), vertices)
+    strategies::random_scene(seed, &config_for(seed), vertices).map_err(|e| e.to_string())
 }
 
 /// One value outside the rules, with the class it falls in.

@@ -148,7 +148,7 @@ pub fn random_scene(seed: u64, lights: Option<usize>, vertices: usize) -> Result
         Some(n) => Config::default().with_lights(n),
         None => Config::default(),
     };
-    strategies::random_scene(seed, &config, vertices)
+    strategies::random_scene(seed, &config, vertices).map_err(|e| e.to_string())
 }
 
 fn run(args: Args) -> Result<bool, String> {
