@@ -1052,3 +1052,63 @@ pub extern "C" fn gl_lighting_last_error() -> *const c_char {
         .flatten()
         .unwrap_or(c"".as_ptr())
 }
+
+/// Not part of the C API: a Rust [`LightingState`] as a [`GlLightingState`] together with
+/// the light array it points to, for Rust code (the tests and benchmarks) that calls the C
+/// entry points.
+#[derive(Debug)]
+pub struct OwnedState {
+    state: GlLightingState,
+    // Read through `state.lights`; a boxed slice never moves its elements.
+    _lights: Box<[GlLightingLight]>,
+}
+
+impl OwnedState {
+    /// The C form of `s`, every field kept (a missing back material becomes a copy of the
+    /// front one, which lights the same).
+    pub fn new(s: &LightingState) -> Self {
+        let lights: Box<[GlLightingLight]> = s.lights.iter().map(|&l| l.into()).collect();
+        let cm = s.color_material.unwrap_or_default();
+        let state = GlLightingState {
+            light_model: GlLightingLightModel {
+                ambient: s.light_model.ambient.to_array(),
+                local_viewer: s.light_model.local_viewer.into(),
+                two_side: s.light_model.two_side.into(),
+                color_control: match s.light_model.color_control {
+                    ColorControl::SingleColor => GL_LIGHTING_SINGLE_COLOR,
+                    ColorControl::SeparateSpecularColor => GL_LIGHTING_SEPARATE_SPECULAR_COLOR,
+                },
+            },
+            material: s.material.into(),
+            back_material: (*s.back()).into(),
+            lights: lights.as_ptr(),
+            light_count: lights.len(),
+            color_material: GlLightingColorMaterial {
+                enabled: s.color_material.is_some().into(),
+                face: match cm.face {
+                    Face::Front => GL_LIGHTING_FRONT,
+                    Face::Back => GL_LIGHTING_BACK,
+                    Face::FrontAndBack => GL_LIGHTING_FRONT_AND_BACK,
+                },
+                mode: match cm.mode {
+                    ColorMaterialMode::Emission => GL_LIGHTING_EMISSION,
+                    ColorMaterialMode::Ambient => GL_LIGHTING_AMBIENT,
+                    ColorMaterialMode::Diffuse => GL_LIGHTING_DIFFUSE,
+                    ColorMaterialMode::Specular => GL_LIGHTING_SPECULAR,
+                    ColorMaterialMode::AmbientAndDiffuse => GL_LIGHTING_AMBIENT_AND_DIFFUSE,
+                },
+            },
+            normalize: s.normalize.into(),
+            clamp_vertex_color: s.clamp_vertex_color.into(),
+        };
+        Self {
+            state,
+            _lights: lights,
+        }
+    }
+
+    /// The C state, valid while `self` lives.
+    pub fn get(&self) -> &GlLightingState {
+        &self.state
+    }
+}

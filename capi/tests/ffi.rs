@@ -27,45 +27,6 @@ fn last_error() -> String {
         .into_owned()
 }
 
-/// A C state for `s`, with its light array (kept alive by the returned `Vec`).
-fn c_state(s: &LightingState) -> (GlLightingState, Vec<GlLightingLight>) {
-    let lights: Vec<GlLightingLight> = s.lights.iter().map(|&l| l.into()).collect();
-    let cm = s.color_material.unwrap_or_default();
-    let state = GlLightingState {
-        light_model: GlLightingLightModel {
-            ambient: s.light_model.ambient.to_array(),
-            local_viewer: s.light_model.local_viewer.into(),
-            two_side: s.light_model.two_side.into(),
-            color_control: match s.light_model.color_control {
-                ColorControl::SingleColor => GL_LIGHTING_SINGLE_COLOR,
-                ColorControl::SeparateSpecularColor => GL_LIGHTING_SEPARATE_SPECULAR_COLOR,
-            },
-        },
-        material: s.material.into(),
-        back_material: (*s.back()).into(),
-        lights: lights.as_ptr(),
-        light_count: lights.len(),
-        color_material: GlLightingColorMaterial {
-            enabled: s.color_material.is_some().into(),
-            face: match cm.face {
-                Face::Front => GL_LIGHTING_FRONT,
-                Face::Back => GL_LIGHTING_BACK,
-                Face::FrontAndBack => GL_LIGHTING_FRONT_AND_BACK,
-            },
-            mode: match cm.mode {
-                ColorMaterialMode::Emission => GL_LIGHTING_EMISSION,
-                ColorMaterialMode::Ambient => GL_LIGHTING_AMBIENT,
-                ColorMaterialMode::Diffuse => GL_LIGHTING_DIFFUSE,
-                ColorMaterialMode::Specular => GL_LIGHTING_SPECULAR,
-                ColorMaterialMode::AmbientAndDiffuse => GL_LIGHTING_AMBIENT_AND_DIFFUSE,
-            },
-        },
-        normalize: s.normalize.into(),
-        clamp_vertex_color: s.clamp_vertex_color.into(),
-    };
-    (state, lights)
-}
-
 /// Frees the shader when dropped.
 struct CShader(*mut GlLightingShader);
 
@@ -82,11 +43,11 @@ unsafe impl Send for CShader {}
 unsafe impl Sync for CShader {}
 
 fn c_shader(s: &LightingState, backend: &CStr) -> CShader {
-    let (state, _lights) = c_state(s);
+    let state = OwnedState::new(s);
     let mut shader = ptr::null_mut();
-    // SAFETY: valid state (its lights alive in `_lights`), valid out pointer.
+    // SAFETY: valid state (its lights alive in `state`), valid out pointer.
     let status =
-        unsafe { gl_lighting_shader_new_with_backend(&state, backend.as_ptr(), &mut shader) };
+        unsafe { gl_lighting_shader_new_with_backend(state.get(), backend.as_ptr(), &mut shader) };
     assert_eq!(status, GlLightingStatus::Ok, "{}", last_error());
     assert!(!shader.is_null());
     CShader(shader)
@@ -103,16 +64,28 @@ struct CVertex {
     rgba8: [u8; 4],
 }
 
-fn points_of(v: &[CVertex], with_color: bool) -> GlLightingPoints {
+/// The points of `n` `CVertex`es at `base`. Every pointer is derived from `base` without
+/// forming a reference, so outputs into the same structs (derived from the same base)
+/// alias nothing.
+fn points_of(base: *const CVertex, n: usize, with_color: bool) -> GlLightingPoints {
     let stride = size_of::<CVertex>();
+    // SAFETY (all three): field projections of element 0 of a live array; no reference
+    // is created.
+    let (position, normal, color) = unsafe {
+        (
+            &raw const (*base).position,
+            &raw const (*base).normal,
+            &raw const (*base).color_in,
+        )
+    };
     GlLightingPoints {
-        count: v.len(),
-        position: v[0].position.as_ptr().cast(),
+        count: n,
+        position: position.cast(),
         position_stride: stride,
-        normal: v[0].normal.as_ptr().cast(),
+        normal: normal.cast(),
         normal_stride: stride,
         color: if with_color {
-            v[0].color_in.as_ptr().cast()
+            color.cast()
         } else {
             ptr::null()
         },
@@ -198,9 +171,10 @@ fn every_layout_gives_the_drivers_bits_on_every_scenario_and_backend() {
 
             // In place, in one interleaved struct: the raw-pointer paths.
             let mut v = c_vertices(&vertices, None);
-            let base = v.as_mut_ptr().cast::<u8>();
+            let vbase = v.as_mut_ptr();
+            let base = vbase.cast::<u8>();
             let stride = size_of::<CVertex>();
-            let points = points_of(&v, false);
+            let points = points_of(vbase, N, false);
             let outs = [
                 // SAFETY (pointer arithmetic): offsets within the first element.
                 output(
@@ -304,7 +278,7 @@ fn every_stream_with_point_colors_matches_the_outputs_driver() {
     }
     let shader = c_shader(&state, c"portable");
     let v = c_vertices(&vertices, Some(&colors));
-    let points = points_of(&v, true);
+    let points = points_of(v.as_ptr(), v.len(), true);
     // Six outputs, interleaved with each other in one array of 6 colors per point.
     let mut got = vec![[f32::NAN; 4]; 6 * N];
     let base = got.as_mut_ptr().cast::<u8>();
@@ -366,7 +340,7 @@ fn object_space_matches_shade_object() {
             rescale_normal: rescale.into(),
         };
         let v = c_vertices(&vertices, None);
-        let points = points_of(&v, false);
+        let points = points_of(v.as_ptr(), v.len(), false);
         let mut got = vec![[0u8; 4]; N];
         let mut got_f = vec![[0f32; 4]; N];
         let outs = [
@@ -473,13 +447,13 @@ fn a_directional_light_gives_the_hand_computed_color() {
     state.material.specular = Vec4::new(0.25, 0.25, 0.25, 1.0);
     state.material.shininess = 2.0;
     let shader = c_shader(&state, c"portable");
-    let v = [CVertex {
+    let mut v = vec![CVertex {
         position: [0.0, 0.0, -5.0],
         normal: [0.0, 0.6, 0.8],
         ..CVertex::default()
     }];
-    let mut v = v;
-    let base = v.as_mut_ptr().cast::<u8>();
+    let vbase = v.as_mut_ptr();
+    let base = vbase.cast::<u8>();
     // SAFETY (pointer arithmetic): offsets within the element.
     let outs = [
         output(
@@ -491,7 +465,7 @@ fn a_directional_light_gives_the_hand_computed_color() {
         ),
         output(0, GL_LIGHTING_FORMAT_RGBA8, unsafe { base.add(56) }, 60, 1),
     ];
-    shade(&shader, &points_of(&v, false), &outs);
+    shade(&shader, &points_of(vbase, 1, false), &outs);
     let c = Vec4::from_array(v[0].color_out);
     assert!(
         (c - Vec4::new(0.84, 0.68, 0.52, 1.0)).abs().max_element() < 1e-6,
@@ -509,7 +483,8 @@ fn status_and_message(f: impl FnOnce() -> GlLightingStatus) -> (GlLightingStatus
 fn invalid_states_name_the_field_as_the_rust_error_does() {
     let mut s = LightingState::with_lights([Light::light0(), Light::default(), Light::default()]);
     s.lights[2].spot_cutoff = 95.0;
-    let (state, _lights) = c_state(&s);
+    let owned = OwnedState::new(&s);
+    let state = *owned.get();
     let mut shader = ptr::NonNull::<GlLightingShader>::dangling().as_ptr();
     // SAFETY: valid state and out pointer.
     let got = status_and_message(|| unsafe { gl_lighting_shader_new(&state, &mut shader) });
@@ -547,7 +522,7 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
         (
             GlLightingPoints {
                 position_stride: 0,
-                ..points_of(&v, false)
+                ..points_of(v.as_ptr(), v.len(), false)
             },
             good_out,
             GlLightingStatus::InvalidStride,
@@ -556,14 +531,14 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
         (
             GlLightingPoints {
                 normal: ptr::null(),
-                ..points_of(&v, false)
+                ..points_of(v.as_ptr(), v.len(), false)
             },
             good_out,
             GlLightingStatus::NullPointer,
             "points.normal is NULL",
         ),
         (
-            points_of(&v, false),
+            points_of(v.as_ptr(), v.len(), false),
             GlLightingOutput {
                 stride: 15,
                 ..good_out
@@ -572,7 +547,7 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
             "outputs[0].stride: 15 is smaller than the element (16 bytes), so elements would overlap",
         ),
         (
-            points_of(&v, false),
+            points_of(v.as_ptr(), v.len(), false),
             GlLightingOutput {
                 count: 15,
                 ..good_out
@@ -583,7 +558,7 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
         (
             GlLightingPoints {
                 count: usize::MAX / 8,
-                ..points_of(&v, false)
+                ..points_of(v.as_ptr(), v.len(), false)
             },
             GlLightingOutput {
                 count: usize::MAX / 8,
@@ -593,7 +568,7 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
             "points.count: 2305843009213693951 elements at points.position_stride 60 span more than PTRDIFF_MAX bytes",
         ),
         (
-            points_of(&v, false),
+            points_of(v.as_ptr(), v.len(), false),
             GlLightingOutput {
                 format: 9,
                 ..good_out
@@ -634,7 +609,7 @@ fn one_shader_shades_from_many_threads_at_once() {
                     let mut out = vec![[0f32; 4]; chunk.len()];
                     let o = output(0, 0, out.as_mut_ptr().cast(), 16, chunk.len());
                     for _ in 0..20 {
-                        shade(shader, &points_of(&v, false), &[o]);
+                        shade(shader, &points_of(v.as_ptr(), v.len(), false), &[o]);
                     }
                     out
                 })
