@@ -12,6 +12,9 @@
 //! - `capi_in_place`: `gl_lighting_shade` from `{ position, normal, color }` (stride 40)
 //!   writing the color into the same structs: the strided read and write paths.
 //!
+//! `paired/spot8/1048576` alternates the `aos` and `capi` passes and prints the fastest of
+//! each and their ratio.
+//!
 //! `GL_LIGHTING_BENCH_QUICK=1` shortens warm-up and measurement;
 //! `cargo bench -p gl-lighting-capi --bench capi -- --test` runs each once.
 
@@ -151,5 +154,49 @@ fn shade(c: &mut Criterion) {
     black_box((&out, &mut s32, &mut s40));
 }
 
-criterion_group!(benches, shade);
+/// `paired/spot8/1048576`: the `aos` and `capi` passes alternated, 60 of each, and the
+/// fastest of each printed with their ratio. On a shared machine the other load slows
+/// both sides of a pair alike, and the fastest pass is the one least disturbed, so the
+/// ratio of minima is steadier than that of two separately timed criterion groups.
+fn paired(_: &mut Criterion) {
+    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let scenario = file.scenario("spot8").expect("the scenario exists");
+    let vertices = file.generator.vertices(N);
+    let mut out = vec![Vec4::ZERO; N];
+    let rust = Shader::new(&scenario.state).expect("valid");
+    let state = OwnedState::new(&scenario.state);
+    let mut shader = ptr::null_mut();
+    // SAFETY: a valid state whose lights live in `state`; a valid out pointer.
+    let status = unsafe { gl_lighting_shader_new(state.get(), &mut shader) };
+    assert_eq!(status, GlLightingStatus::Ok);
+    let p = points(
+        vertices[0].position.as_ptr(),
+        vertices[0].normal.as_ptr(),
+        24,
+    );
+    let o = output(out.as_mut_ptr().cast(), 16);
+    let (mut aos, mut capi) = (Duration::MAX, Duration::MAX);
+    for _ in 0..60 {
+        let t = std::time::Instant::now();
+        rust.shade(black_box(&vertices[..]), &mut out[..])
+            .expect("equal lengths");
+        aos = aos.min(t.elapsed());
+        let t = std::time::Instant::now();
+        shade_c(shader, black_box(&p), &o);
+        capi = capi.min(t.elapsed());
+    }
+    black_box(&out);
+    // SAFETY: made above, freed once, no longer used.
+    unsafe { gl_lighting_shader_free(shader) };
+    let rate = |d: Duration| N as f64 / d.as_secs_f64() / 1e6;
+    eprintln!(
+        "paired/spot8/{N}: aos {:.1} Mpoints/s, capi {:.1} Mpoints/s (fastest of 60 \
+         alternated passes each), capi / aos = {:.3}",
+        rate(aos),
+        rate(capi),
+        rate(capi) / rate(aos)
+    );
+}
+
+criterion_group!(benches, paired, shade);
 criterion_main!(benches);
