@@ -1,7 +1,7 @@
 //! Throughput through the C API against the Rust driver, in one run, on the same points.
 //!
 //! Ids `shade/{scenario}/1048576/{path}` (scenarios `spot8` and `dir1` of
-//! `benches/scenarios.json`, the first 2^20 points of its generator), throughput in points:
+//! `scenarios::BENCHMARK_SCENARIOS`, the first 2^20 points of its generator), throughput in points:
 //!
 //! - `aos`: the Rust `[Vertex]` (interleaved, 24 bytes) in, `[Vec4]` out, as in
 //!   `benches/shade.rs`;
@@ -31,7 +31,6 @@ use std::hint::black_box;
 use std::ptr;
 use std::time::Duration;
 
-const SCENARIOS_JSON: &str = include_str!("../../benches/scenarios.json");
 const N: usize = 1 << 20;
 
 fn quick() -> bool {
@@ -83,7 +82,7 @@ fn shade_c(shader: *const GlLightingShader, p: &GlLightingPoints, o: &GlLighting
 }
 
 fn shade(c: &mut Criterion) {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     eprintln!("gl-lighting backend: {}", Backend::selected().name());
     let vertices = file.generator.vertices(N);
     let mut s32: Vec<Struct32> = vertices
@@ -159,7 +158,7 @@ fn shade(c: &mut Criterion) {
 /// both sides of a pair alike, and the fastest pass is the one least disturbed, so the
 /// ratio of minima is steadier than that of two separately timed criterion groups.
 fn paired(_: &mut Criterion) {
-    let file = ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses");
+    let file = ScenarioFile::benchmark();
     let scenario = file.scenario("spot8").expect("the scenario exists");
     let vertices = file.generator.vertices(N);
     let mut out = vec![Vec4::ZERO; N];

@@ -13,10 +13,8 @@ use gl_lighting_capi::*;
 use std::ffi::CStr;
 use std::ptr;
 
-const SCENARIOS_JSON: &str = include_str!("../../benches/scenarios.json");
-
 fn scenarios() -> ScenarioFile {
-    ScenarioFile::from_json(SCENARIOS_JSON).expect("benches/scenarios.json parses")
+    ScenarioFile::benchmark()
 }
 
 fn last_error() -> String {
