@@ -3,11 +3,13 @@
 //! classes the campaign documented (README, "Verifying an OpenGL implementation"), and
 //! exactly those classes must show, so that a change in Mesa or in the toolkit fails here.
 //!
-//! Without libOSMesa the test fails with a banner, unless `GL_LIGHTING_ALLOW_NO_OSMESA=1`
-//! says that a machine without Mesa is expected (CI installs it).
+//! Without libOSMesa the test installs it (`install-osmesa.sh`, the same script CI runs); if
+//! that fails too, it fails with a banner, unless `GL_LIGHTING_ALLOW_NO_OSMESA=1` says that
+//! a machine without Mesa is expected.
 
 use std::io::Write;
-use std::process::Command;
+use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 /// Writes to the real stderr: the test harness captures `eprintln!` of passing tests, and
 /// this must be seen even when the test passes.
@@ -30,13 +32,46 @@ fn expected(driver: &str) -> &'static str {
     }
 }
 
+/// Runs glcheck with `args` on `driver`. When OSMesa is missing, installs it once with the
+/// project's own script (`install-osmesa.sh`: apt, sudo when not root) and runs it again,
+/// unless `GL_LIGHTING_ALLOW_NO_OSMESA=1` says a machine without Mesa is expected.
+fn glcheck(args: &[&str], driver: &str) -> Output {
+    let attempt = || {
+        Command::new(env!("CARGO_BIN_EXE_gl-lighting-glcheck"))
+            .args(args)
+            .env("GALLIUM_DRIVER", driver)
+            .env("LP_NUM_THREADS", "0")
+            .output()
+            .expect("glcheck runs")
+    };
+    let out = attempt();
+    if !missing_osmesa(&out) || allow_no_osmesa() {
+        return out;
+    }
+    static INSTALLED: OnceLock<bool> = OnceLock::new();
+    let installed = *INSTALLED.get_or_init(|| {
+        shout("\n!!! OSMesa is missing: installing libosmesa6 (glcheck/install-osmesa.sh)\n");
+        Command::new("bash")
+            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/install-osmesa.sh"))
+            .status()
+            .is_ok_and(|s| s.success())
+    });
+    if installed { attempt() } else { out }
+}
+
+fn missing_osmesa(out: &Output) -> bool {
+    String::from_utf8_lossy(&out.stderr).contains("cannot load OSMesa")
+}
+
+fn allow_no_osmesa() -> bool {
+    std::env::var("GL_LIGHTING_ALLOW_NO_OSMESA").as_deref() == Ok("1")
+}
+
 fn run(driver: &str) -> Option<String> {
-    let out = Command::new(env!("CARGO_BIN_EXE_gl-lighting-glcheck"))
-        .args(["campaign-driver", "--seed", "1", "--scenes", SCENES])
-        .env("GALLIUM_DRIVER", driver)
-        .env("LP_NUM_THREADS", "0")
-        .output()
-        .expect("glcheck runs");
+    let out = glcheck(
+        &["campaign-driver", "--seed", "1", "--scenes", SCENES],
+        driver,
+    );
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     if stderr.contains("cannot load OSMesa") {
@@ -47,7 +82,7 @@ fn run(driver: &str) -> Option<String> {
             stderr.trim()
         );
         shout(&banner);
-        if std::env::var("GL_LIGHTING_ALLOW_NO_OSMESA").as_deref() == Ok("1") {
+        if allow_no_osmesa() {
             return None;
         }
         panic!("{banner}");
@@ -95,21 +130,16 @@ fn each_minimal_scene_reproduces_its_deviation() {
     for path in names {
         let class = path.file_stem().unwrap().to_string_lossy().into_owned();
         for driver in ["llvmpipe", "softpipe"] {
-            let out = Command::new(env!("CARGO_BIN_EXE_gl-lighting-glcheck"))
-                .arg("scene")
-                .arg(&path)
-                .env("GALLIUM_DRIVER", driver)
-                .output()
-                .expect("glcheck runs");
+            let out = glcheck(&["scene", path.to_str().expect("a UTF-8 path")], driver);
             let stderr = String::from_utf8_lossy(&out.stderr);
             if stderr.contains("cannot load OSMesa") {
                 shout(&format!(
                     "\n!!! OSMesa IS NOT INSTALLED: the minimal scenes were NOT run: {stderr}"
                 ));
-                assert_eq!(
-                    std::env::var("GL_LIGHTING_ALLOW_NO_OSMESA").as_deref(),
-                    Ok("1"),
-                    "OSMesa is missing: install libosmesa6 or set GL_LIGHTING_ALLOW_NO_OSMESA=1"
+                assert!(
+                    allow_no_osmesa(),
+                    "OSMesa is missing and could not be installed: install libosmesa6 or set \
+                     GL_LIGHTING_ALLOW_NO_OSMESA=1"
                 );
                 return;
             }
