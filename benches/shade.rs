@@ -130,7 +130,7 @@ fn shade(c: &mut Criterion) {
                 b.iter(|| shader.shade(black_box(&input.soa.points()), &mut out.rgba8[..]))
             });
             group.bench_function("par", |b| {
-                b.iter(|| shader.shade_par(black_box(&input.soa.points()), out.soa_mut()))
+                b.iter(|| shader.shade_par(black_box(&input.soa.points()), &mut out.soa_mut()))
             });
             group.finish();
         }

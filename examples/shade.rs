@@ -15,7 +15,7 @@
 //! arguments) print one line and exit with code 2.
 
 use gl_lighting::scene::{Scene, ShadeOutput};
-use gl_lighting::{AosPoints, ColorOutput, Outputs, Shader, reference, verify};
+use gl_lighting::{Backend, ColorOutput, Outputs, Point, PointColumns, Shader, reference, verify};
 use glam::Vec4;
 use std::io::Write;
 use std::process::ExitCode;
@@ -103,29 +103,22 @@ fn shade_simd(scene: &Scene) -> Result<ShadeOutput, String> {
     // An unusable GL_LIGHTING_BACKEND is an error here, not a fallback: the caller asked.
     gl_lighting::Backend::from_env().map_err(|e| e.to_string())?;
     let shader = Shader::new(&scene.state).map_err(|e| e.to_string())?;
-    // On stderr, so that the JSON on stdout stays clean.
+    // On stderr, so that the JSON on stdout stays clean. The library says nothing of an
+    // unusable GL_LIGHTING_BACKEND (it falls back to the detected backend): this tool does.
+    if let Err(e) = Backend::from_env() {
+        eprintln!("shade: {e}; using {}", Backend::detect().name());
+    }
     eprintln!(
         "shade: backend {} ({})",
         shader.backend().name(),
         shader.backend().instruction_set()
     );
     let n = scene.vertices.len();
-    let position: Vec<_> = scene.vertices.iter().map(|v| v.position).collect();
-    let normal: Vec<_> = scene.vertices.iter().map(|v| v.normal).collect();
-    let color: Vec<_> = scene
-        .vertices
-        .iter()
-        .map(|v| v.color.unwrap_or(reference::DEFAULT_COLOR))
-        .collect();
+    let points: PointColumns = scene.vertices.iter().map(|&v| Point::from(v)).collect();
     let mut streams: [Vec<Vec4>; 6] = Default::default();
     for s in &mut streams {
         s.resize(n, Vec4::ZERO);
     }
-    let points = AosPoints {
-        position: &position,
-        normal: &normal,
-        color: Some(&color),
-    };
     {
         let mut outputs = Outputs::new();
         for (which, stream) in ColorOutput::ALL.into_iter().zip(&mut streams) {

@@ -33,7 +33,12 @@ failed=()
 for target in "${targets[@]}"; do
     mkdir -p "$work/$target"
     echo "== $target: ${seconds}s"
-    if cargo +nightly fuzz run "$target" "$work/$target" "../tests/fuzz_corpus/$target" -- \
+    # A target without a committed corpus (capi) starts from its own inputs only.
+    corpus=()
+    if [ -d "../tests/fuzz_corpus/$target" ]; then
+        corpus=("../tests/fuzz_corpus/$target")
+    fi
+    if cargo +nightly fuzz run "$target" "$work/$target" "${corpus[@]}" -- \
         -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 >"$work/$target.log" 2>&1; then
         # libFuzzer's final line: "Done N runs in S second(s)".
         grep -E '^Done [0-9]+ runs' "$work/$target.log" || tail -n 3 "$work/$target.log"

@@ -22,19 +22,23 @@
 //! - [`state`]: the GL state types with OpenGL's defaults, and validation.
 //! - [`reference`](mod@reference): the scalar reference path with its per-term breakdown,
 //!   the crate's definition of correct, and the decided edge cases.
-//! - [`PointBatch`], [`Vec3x8`], [`ColorX8`], [`BatchColors`]: the public batch types,
-//!   8 points or colors in structure-of-arrays lanes.
+//! - The data types (private module `data`, re-exported here): one point ([`Point`], the
+//!   interleaved [`Vertex`]), 8 points or colors in structure-of-arrays lanes
+//!   ([`PointBatch`], [`Vec3x8`], [`ColorX8`], [`BatchColors`]), [`LANES`], and
+//!   [`ColorOutput`].
 //! - The kernel (private module `kernel`): the prepared state (everything that depends
 //!   only on state, computed once, in `kernel::prepared`), the lighting sum written once
 //!   over a lane type, and its backends (`kernel::backend`: [`Backend`], the run-time
-//!   choice among `portable`, `avx2` and `avx512`, and each backend's lane type).
+//!   choice among `portable`, `avx2` and `avx512`, and each backend's private lane type,
+//!   which only a [`SupportedBackend`] can run).
 //! - [`Shader`]: a validated state, its prepared form and its backend, with the batch entry
 //!   points [`Shader::shade_batch`] and [`Shader::terms_batch`].
-//! - [`drivers`]: slice drivers for SoA, AoS and interleaved input, `f32`, `Vec4` and RGBA8
-//!   output, several outputs at once ([`Outputs`]).
-//! - [`transform`]: the vertex front end, object-space points through the modelview and
-//!   normal matrices (`GL_RESCALE_NORMAL`, clip coordinates), fused with lighting, and
-//!   lights placed as `glLight` places them.
+//! - [`transform`]: the vertex front end's prepared [`Transform`](transform::Transform),
+//!   its scalar definition, and lights placed as `glLight` places them.
+//! - [`drivers`]: the slice drivers. A [`Source`] (interleaved, AoS, SoA, strided, or a
+//!   user's [`PointSource`]) into an [`Output`] (one [`Target`] or several: `Vec4`, RGBA8,
+//!   SoA, strided, or a user's [`ColorTarget`]), eye space or object space (the front end
+//!   fused into the same pass), in one pass compiled once in this crate per backend.
 //! - [`verify`]: the tolerance rules of the crate's own tests as a public toolkit, to hold
 //!   another implementation's terms or colors to the reference.
 //! - [`scenarios`]: the benchmark scenarios and their portable, deterministic vertex
@@ -80,7 +84,10 @@
 //! arithmetic in `kernel`; its range in [`verify`] (how far another implementation may
 //! be off); its generator in `strategies`; and the fuzz checks' state decoder
 //! (`tests/fuzz_checks/mod.rs`), which builds states from raw bytes. The drivers,
-//! `transform` and `parallel` only move points and colors, and need no change.
+//! `transform` and `parallel` only move points and colors, and need no change. A new input
+//! or output layout is a [`Source`] or [`Target`] variant, its conversion in
+//! `drivers::drive`, and, if the backends need a new move for it, a method on the lane
+//! trait in `kernel::lanes` with each backend's implementation.
 //!
 //! ## Example
 //!
@@ -125,9 +132,10 @@
 //! does not depend on the points.
 
 #![deny(missing_docs)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
-mod batch;
+mod data;
 pub mod drivers;
 mod error;
 mod kernel;
@@ -144,16 +152,18 @@ pub mod strategies;
 pub mod transform;
 pub mod verify;
 
-pub use batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
-pub use drivers::{
-    AosPoints, AosVector, ColorOutput, ColorTarget, Output, Outputs, PointSource, ShadeError,
-    SoaColorsMut, SoaPoints, Vertex, rgba8,
+pub use data::{
+    BatchColors, ColorOutput, ColorX8, FaceColorsX8, LANES, Point, PointBatch, Vec3Lanes, Vec3x8,
+    Vertex,
 };
-#[doc(hidden)]
-pub use drivers::{BuiltinSource, BuiltinTarget};
+pub use drivers::{
+    AosPoints, AosVector, AsSource, ColorFormat, ColorTarget, Output, Outputs, PointColumns,
+    PointSource, RawStream, ShadeError, SoaColorsMut, SoaPoints, Source, StridedColors,
+    StridedPoints, Target, rgba8,
+};
 pub use error::Error;
 pub use glam;
-pub use kernel::backend::{Backend, BackendError};
+pub use kernel::backend::{Backend, BackendError, SupportedBackend};
 pub use shader::{Shader, instruction_set};
 pub use state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,

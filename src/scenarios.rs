@@ -27,7 +27,8 @@
 //! assert_eq!(vertex_fnv1a64(&points), vertex_fnv1a64(&VertexGenerator::BENCH.vertices(1000)));
 //! ```
 
-use crate::drivers::{SoaPoints, Vertex};
+use crate::data::Vertex;
+use crate::drivers::SoaPoints;
 
 /// The benchmark scenario file, as JSON: the five scenes `dir1`, `dir8`, `point1`, `spot8`
 /// and `full8`, the vertex generator's parameters and its check values. Parse it with
@@ -247,7 +248,7 @@ pub use file::{GeneratorCheck, Scenario, ScenarioError, ScenarioFile};
 #[cfg(feature = "serde")]
 mod file {
     use super::{ALGORITHM, FORMAT, VertexGenerator};
-    use crate::drivers::Vertex;
+    use crate::data::Vertex;
     use crate::scene::{Scene, SceneError};
     use crate::shader::Shader;
     use crate::state::{LightingState, StateError};

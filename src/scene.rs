@@ -9,7 +9,7 @@
 //!
 #![doc = include_str!("../docs/scene-format.md")]
 
-use crate::drivers::ColorOutput;
+use crate::data::ColorOutput;
 use crate::reference::Shaded;
 use crate::state::{
     ColorControl, ColorMaterial, ColorMaterialMode, Face, Light, LightModel, LightingState,

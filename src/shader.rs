@@ -2,9 +2,11 @@
 //! that runs it. Its batch entry points ([`Shader::shade_batch`], [`Shader::terms_batch`])
 //! live here; the slice drivers are in [`drivers`](crate::drivers).
 
-use crate::batch::{BatchColors, PointBatch};
+use crate::data::{BatchColors, PointBatch};
 use crate::kernel::Points;
-use crate::kernel::backend::{Backend, BackendError, LaneTask, MAX_GROUP_BATCHES};
+use crate::kernel::backend::{
+    Backend, BackendError, LaneTask, MAX_GROUP_BATCHES, SupportedBackend,
+};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
 use crate::reference::Terms;
@@ -28,8 +30,7 @@ use crate::state::{LightingState, StateError};
 pub struct Shader {
     state: LightingState,
     pub(crate) prepared: Prepared,
-    /// Always one the CPU supports ([`Backend::check`]).
-    backend: Backend,
+    backend: SupportedBackend,
 }
 
 const _: () = {
@@ -45,20 +46,22 @@ impl Shader {
         Ok(Self {
             state: state.clone(),
             prepared: Prepared::new(state),
-            backend: Backend::selected(),
+            backend: SupportedBackend::selected(),
         })
     }
 
-    /// The same shader on `backend`; an error when this CPU cannot run it.
-    pub fn with_backend(self, backend: Backend) -> Result<Self, BackendError> {
-        backend.check()?;
-        Ok(Self { backend, ..self })
+    /// A copy of this shader on `backend`; an error when this CPU cannot run it.
+    pub fn with_backend(&self, backend: Backend) -> Result<Self, BackendError> {
+        Ok(Self {
+            backend: backend.check()?,
+            ..self.clone()
+        })
     }
 
     /// The backend this shader runs on.
     #[must_use]
     pub fn backend(&self) -> Backend {
-        self.backend
+        self.backend.backend()
     }
 
     /// The state this shader was prepared from.

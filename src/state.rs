@@ -393,6 +393,56 @@ impl LightingState {
 
     /// Checks every value against OpenGL's rules; see [`StateError`] for what is rejected.
     pub fn validate(&self) -> Result<(), StateError> {
+        // The common case, a good state, is recognised in one branch-free pass that names
+        // no field; anything it does not accept (every bad state among them) is checked
+        // field by field, which finds the first bad field and its value.
+        if self.plainly_valid() {
+            return Ok(());
+        }
+        self.validate_fields()
+    }
+
+    /// True only for a state that [`validate_fields`](Self::validate_fields) accepts (it
+    /// may say false for a good one, which is then checked field by field): every number
+    /// finite, every range and rule held. A finite x has x·0 = ±0 and an infinity or NaN
+    /// gives NaN, so a sum of such products is 0 exactly when every term is finite; the
+    /// range tests are false for NaN.
+    fn plainly_valid(&self) -> bool {
+        let zero = |v: Vec4| v * 0.0;
+        let material = |m: &Material| {
+            let z = zero(m.ambient) + zero(m.diffuse) + zero(m.specular) + zero(m.emission);
+            z.cmpeq(Vec4::ZERO).all() & (0.0..=128.0).contains(&m.shininess)
+        };
+        let light = |l: &Light| {
+            let z = zero(l.ambient) + zero(l.diffuse) + zero(l.specular) + zero(l.position);
+            let d = l.spot_direction;
+            let direction_finite = d.x * 0.0 + d.y * 0.0 + d.z * 0.0 == 0.0;
+            let k = [
+                l.constant_attenuation,
+                l.linear_attenuation,
+                l.quadratic_attenuation,
+            ];
+            let k_ok = k
+                .iter()
+                .fold(true, |ok, k| ok & (0.0..=f32::MAX).contains(k));
+            let k_nonzero = k.iter().fold(false, |any, &k| any | (k != 0.0));
+            z.cmpeq(Vec4::ZERO).all()
+                & direction_finite
+                & (0.0..=128.0).contains(&l.spot_exponent)
+                & ((0.0..=90.0).contains(&l.spot_cutoff) | (l.spot_cutoff == 180.0))
+                & k_ok
+                & (l.is_directional() | k_nonzero)
+                & (!l.is_spot() | (d != Vec3::ZERO))
+        };
+        zero(self.light_model.ambient).cmpeq(Vec4::ZERO).all()
+            & material(&self.material)
+            & self.back_material.as_ref().is_none_or(material)
+            & self.lights.iter().fold(true, |ok, l| ok & light(l))
+    }
+
+    /// [`validate`](Self::validate) field by field, in the order a scene file lists them:
+    /// the first bad field is the error.
+    fn validate_fields(&self) -> Result<(), StateError> {
         check_vec4(
             &FieldPath::Name("light_model.ambient"),
             self.light_model.ambient,

@@ -2,11 +2,12 @@
 //! `GL_RESCALE_NORMAL`, clip coordinates, and lights placed as `glLight` places them.
 //!
 //! OpenGL lights in eye coordinates: positions, normals and light positions are all
-//! transformed by the modelview before the lighting equation sees them. This module takes
-//! object-space input there, 8 points at a time, fused with lighting: [`ObjectSpace`] is a
-//! [`PointSource`] that loads a batch from any object-space layout ([`SoaPoints`],
-//! [`AosPoints`], `[Vertex]`), transforms it in SIMD lanes and hands it straight to the
-//! kernel, so eye-space data never goes through memory.
+//! transformed by the modelview before the lighting equation sees them. This module holds
+//! the prepared [`Transform`] and the scalar definition of the front end; the object-space
+//! drivers ([`Shader::shade_object`](crate::Shader::shade_object) and its kin, in
+//! [`drivers`](crate::drivers)) load each group of points from any layout, transform it
+//! in the backend's SIMD lanes and hand it straight to the kernel in the same pass, so
+//! eye-space data never goes through memory.
 //!
 //! ```text
 //! V_eye = (MV (x, y, z, 1)).xyz        n_eye = k M^-T n          clip = (P MV) (x, y, z, 1)
@@ -81,12 +82,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::batch::{PointBatch, Vec3x8};
-use crate::drivers::{
-    AosPoints, AosVector, LANES, Output, PointSource, ShadeError, SoaColorsMut, SoaPoints, Vertex,
-};
+use crate::data::{PointBatch, Vec3x8};
+use crate::kernel::V3;
+use crate::kernel::lanes::Lanes;
 use crate::reference::{self, Shaded};
-use crate::shader::Shader;
 use crate::state::{Light, LightingState};
 use core::fmt;
 use glam::{DMat3, Mat3, Mat4, Vec3, Vec4};
@@ -107,6 +106,7 @@ impl Light {
     /// assert_eq!(Light::point(Vec3::Z, Vec4::ONE).placed(&mv).position, Vec4::new(0.0, 0.0, -4.0, 1.0));
     /// assert_eq!(Light::directional(Vec3::Z, Vec4::ONE).placed(&mv).position, Vec4::new(0.0, 0.0, 1.0, 0.0));
     /// ```
+    #[must_use]
     pub fn placed(self, modelview: &Mat4) -> Self {
         let mut light = self;
         light.set_position(self.position, modelview);
@@ -158,8 +158,9 @@ impl Default for TransformState {
 /// computed inverse, and every transformed normal, would be noise.
 pub const SINGULAR_LIMIT: f64 = 1.0 / (1u32 << 20) as f64;
 
-/// A rejected [`TransformState`].
+/// A rejected [`TransformState`]. New kinds may be added, so matches need a wildcard arm.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum TransformError {
     /// A matrix entry is NaN or infinite.
     NotFinite {
@@ -222,14 +223,15 @@ impl std::error::Error for TransformError {}
 
 /// The prepared matrices, splatted across the 8 lanes once at setup. Column-major like
 /// glam: `modelview[c][r]` is row r of column c.
+/// The matrices the SIMD front end multiplies by, as `[column][row]` f32 entries.
 #[derive(Clone, Copy)]
-struct SplatMatrices {
+struct LaneMatrices {
     /// Rows x, y, z of the modelview (eye w is not used by lighting).
-    modelview: [[f32x8; 3]; 4],
+    modelview: [[f32; 3]; 4],
     /// The normal matrix, rescale factor folded in.
-    normal: [[f32x8; 3]; 3],
+    normal: [[f32; 3]; 3],
     /// P·MV.
-    clip: [[f32x8; 4]; 4],
+    clip: [[f32; 4]; 4],
 }
 
 /// A validated [`TransformState`], prepared for the SIMD front end (see the
@@ -240,7 +242,7 @@ pub struct Transform {
     normal_matrix: Mat3,
     rescale_factor: f32,
     modelview_projection: Mat4,
-    lanes: SplatMatrices,
+    lanes: LaneMatrices,
 }
 
 impl fmt::Debug for Transform {
@@ -314,15 +316,12 @@ impl Transform {
         };
         // Finite: both factors are finite and P·MV entries are sums of 4 products of f32s.
         let modelview_projection = (state.projection.as_dmat4() * modelview).as_mat4();
-        let splat = |v: f32| f32x8::splat(v);
         let mv = &state.modelview;
-        let lanes = SplatMatrices {
-            modelview: core::array::from_fn(|c| core::array::from_fn(|r| splat(mv.col(c)[r]))),
-            normal: core::array::from_fn(|c| {
-                core::array::from_fn(|r| splat(lane_normal.col(c)[r]))
-            }),
+        let lanes = LaneMatrices {
+            modelview: core::array::from_fn(|c| core::array::from_fn(|r| mv.col(c)[r])),
+            normal: core::array::from_fn(|c| core::array::from_fn(|r| lane_normal.col(c)[r])),
             clip: core::array::from_fn(|c| {
-                core::array::from_fn(|r| splat(modelview_projection.col(c)[r]))
+                core::array::from_fn(|r| modelview_projection.col(c)[r])
             }),
         };
         Ok(Self {
@@ -335,113 +334,115 @@ impl Transform {
     }
 
     /// The state this transform was prepared from.
+    #[must_use]
     pub fn state(&self) -> &TransformState {
         &self.state
     }
 
     /// The normal matrix M^-T (the inverse-transpose of the modelview's upper 3×3), without
     /// the rescale factor.
+    #[must_use]
     pub fn normal_matrix(&self) -> Mat3 {
         self.normal_matrix
     }
 
     /// The `GL_RESCALE_NORMAL` factor 1 / sqrt(m31² + m32² + m33²) from the third row of
     /// M^-1, whether or not rescaling is enabled.
+    #[must_use]
     pub fn rescale_factor(&self) -> f32 {
         self.rescale_factor
     }
 
     /// P·MV, the matrix clip coordinates are computed with.
+    #[must_use]
     pub fn modelview_projection(&self) -> Mat4 {
         self.modelview_projection
     }
 
     /// Transforms a batch of object-space points to eye space in lanes: positions by the
     /// modelview, normals by the (rescaled) normal matrix; colors pass through. Both are
-    /// saturated at ±`f32::MAX`.
-    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    /// saturated at ±`f32::MAX`. The object-space drivers compute the same on their
+    /// backend's lanes.
+    #[must_use]
     pub fn eye_coordinates(&self, object: &PointBatch) -> PointBatch {
-        let m = &self.lanes.modelview;
-        let p = object.position;
-        let position = |r: usize| {
-            saturate(p.z.mul_add(m[2][r], p.y.mul_add(m[1][r], p.x.mul_add(m[0][r], m[3][r]))))
-        };
-        let k = &self.lanes.normal;
-        let n = object.normal;
-        let normal = |r: usize| saturate(n.z.mul_add(k[2][r], n.y.mul_add(k[1][r], n.x * k[0][r])));
+        let (position, normal) = self.eye_lanes(object.position, object.normal);
         PointBatch {
-            position: Vec3x8 {
-                x: position(0),
-                y: position(1),
-                z: position(2),
-            },
-            normal: Vec3x8 {
-                x: normal(0),
-                y: normal(1),
-                z: normal(2),
-            },
+            position,
+            normal,
             color: object.color,
         }
     }
 
     /// Clip coordinates (x, y, z, w) of 8 object-space positions, by P·MV, saturated at
     /// ±`f32::MAX`.
-    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    #[must_use]
     pub fn clip_coordinates(&self, object_position: &Vec3x8) -> [f32x8; 4] {
-        let c = &self.lanes.clip;
-        let p = object_position;
-        core::array::from_fn(|r| {
-            saturate(p.z.mul_add(c[2][r], p.y.mul_add(c[1][r], p.x.mul_add(c[0][r], c[3][r]))))
-        })
-    }
-}
-
-/// Clamps to ±`f32::MAX`, NaN to -`f32::MAX` (`max` returns the non-NaN operand).
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn saturate(v: f32x8) -> f32x8 {
-    v.max(f32x8::splat(-f32::MAX)).min(f32x8::splat(f32::MAX))
-}
-
-/// An object-space [`PointSource`]: loads each batch from `points` and transforms it to eye
-/// space in lanes, so that [`Shader::shade`] runs the whole front end:
-/// `shader.shade(&ObjectSpace::new(&transform, &points), &mut out)`.
-#[derive(Debug)]
-pub struct ObjectSpace<'a, P: ?Sized> {
-    /// The prepared transform.
-    pub transform: &'a Transform,
-    /// The object-space points (positions, normals, optional colors).
-    pub points: &'a P,
-}
-
-impl<P: ?Sized> Clone for ObjectSpace<'_, P> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-
-impl<P: ?Sized> Copy for ObjectSpace<'_, P> {}
-
-impl<'a, P: PointSource + ?Sized> ObjectSpace<'a, P> {
-    /// `points` seen through `transform`.
-    pub fn new(transform: &'a Transform, points: &'a P) -> Self {
-        Self { transform, points }
-    }
-}
-
-impl<P: PointSource + ?Sized> PointSource for ObjectSpace<'_, P> {
-    fn len(&self) -> Result<usize, ShadeError> {
-        self.points.len()
+        self.clip_lanes(*object_position)
     }
 
+    /// [`Transform::eye_coordinates`] on any lane type: (position, normal) in eye space.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn load(&self, start: usize, count: usize) -> PointBatch {
-        self.transform
-            .eye_coordinates(&self.points.load(start, count))
+    pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>) -> (V3<L>, V3<L>) {
+        let m = &self.lanes.modelview;
+        let k = &self.lanes.normal;
+        // Written out rather than with closures: this runs inside the backends'
+        // `#[target_feature]` entry points, which a closure would not inherit.
+        let s = L::splat;
+        let position = V3 {
+            x: saturate(p.z.mul_add(
+                s(m[2][0]),
+                p.y.mul_add(s(m[1][0]), p.x.mul_add(s(m[0][0]), s(m[3][0]))),
+            )),
+            y: saturate(p.z.mul_add(
+                s(m[2][1]),
+                p.y.mul_add(s(m[1][1]), p.x.mul_add(s(m[0][1]), s(m[3][1]))),
+            )),
+            z: saturate(p.z.mul_add(
+                s(m[2][2]),
+                p.y.mul_add(s(m[1][2]), p.x.mul_add(s(m[0][2]), s(m[3][2]))),
+            )),
+        };
+        let normal = V3 {
+            x: saturate(n.z.mul_add(s(k[2][0]), n.y.mul_add(s(k[1][0]), n.x * s(k[0][0])))),
+            y: saturate(n.z.mul_add(s(k[2][1]), n.y.mul_add(s(k[1][1]), n.x * s(k[0][1])))),
+            z: saturate(n.z.mul_add(s(k[2][2]), n.y.mul_add(s(k[1][2]), n.x * s(k[0][2])))),
+        };
+        (position, normal)
     }
+
+    /// [`Transform::clip_coordinates`] on any lane type.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    pub(crate) fn clip_lanes<L: Lanes>(&self, p: V3<L>) -> [L; 4] {
+        let c = &self.lanes.clip;
+        [
+            clip_row(p, c, 0),
+            clip_row(p, c, 1),
+            clip_row(p, c, 2),
+            clip_row(p, c, 3),
+        ]
+    }
+}
+
+/// Row `r` of P·MV (x, y, z, 1), saturated.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+fn clip_row<L: Lanes>(p: V3<L>, c: &[[f32; 4]; 4], r: usize) -> L {
+    let s = L::splat;
+    saturate(p.z.mul_add(
+        s(c[2][r]),
+        p.y.mul_add(s(c[1][r]), p.x.mul_add(s(c[0][r]), s(c[3][r]))),
+    ))
+}
+
+/// Clamps to ±`f32::MAX`, NaN to -`f32::MAX` (`maxps` returns its second operand when
+/// either is NaN, on every backend).
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+fn saturate<L: Lanes>(v: L) -> L {
+    v.fast_max(L::splat(-f32::MAX)).fast_min(L::splat(f32::MAX))
 }
 
 /// Per-vertex outputs that a renderer needs besides the colors, filled by
-/// [`Shader::shade_front_end`] in the same pass. `None` skips an output.
+/// [`Shader::shade_front_end`](crate::Shader::shade_front_end) in the same pass. `None`
+/// skips an output.
 #[derive(Debug, Default)]
 pub struct VertexOutputs<'a> {
     /// Clip coordinates, (P·MV) (x, y, z, 1).
@@ -451,145 +452,6 @@ pub struct VertexOutputs<'a> {
     /// Eye-space normals, as lighting used them: transformed, rescaled, and normalized when
     /// the lighting state has `normalize` (`GL_NORMALIZE`).
     pub eye_normal: Option<&'a mut [Vec3]>,
-}
-
-fn check_len(what: &'static str, expected: usize, found: Option<usize>) -> Result<(), ShadeError> {
-    match found {
-        Some(found) if found != expected => Err(ShadeError::LengthMismatch {
-            what,
-            expected,
-            found,
-        }),
-        _ => Ok(()),
-    }
-}
-
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn store_vec3(out: &mut [Vec3], start: usize, count: usize, v: &Vec3x8) {
-    let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
-    for (i, o) in out[start..start + count].iter_mut().enumerate() {
-        *o = Vec3::new(x[i], y[i], z[i]);
-    }
-}
-
-impl Shader {
-    /// Shades object-space `points` through `transform` into `out`: the whole front end,
-    /// 8 points at a time, without writing eye-space data.
-    pub fn shade_object<P, O>(
-        &self,
-        transform: &Transform,
-        points: &P,
-        out: &mut O,
-    ) -> Result<(), ShadeError>
-    where
-        P: PointSource + ?Sized,
-        O: Output + ?Sized,
-    {
-        self.shade(&ObjectSpace::new(transform, points), out)
-    }
-
-    /// Shades object-space SoA positions and normals into SoA colors (the front color sum).
-    pub fn shade_object_soa(
-        &self,
-        transform: &Transform,
-        position: [&[f32]; 3],
-        normal: [&[f32]; 3],
-        out: &mut SoaColorsMut<'_>,
-    ) -> Result<(), ShadeError> {
-        let points = SoaPoints {
-            position,
-            normal,
-            color: None,
-        };
-        self.shade_object(transform, &points, out)
-    }
-
-    /// Shades object-space glam positions and normals ([`Vec3`] or `Vec3A`) into `Vec4`
-    /// colors (the front color sum).
-    pub fn shade_object_aos<V: AosVector>(
-        &self,
-        transform: &Transform,
-        position: &[V],
-        normal: &[V],
-        out: &mut [Vec4],
-    ) -> Result<(), ShadeError> {
-        let points = AosPoints {
-            position,
-            normal,
-            color: None,
-        };
-        self.shade_object(transform, &points, out)
-    }
-
-    /// Shades interleaved object-space vertices into `Vec4` colors (the front color sum).
-    pub fn shade_object_vertices(
-        &self,
-        transform: &Transform,
-        vertices: &[Vertex],
-        out: &mut [Vec4],
-    ) -> Result<(), ShadeError> {
-        self.shade_object(transform, vertices, out)
-    }
-
-    /// The front end with its optional outputs: shades object-space `points` through
-    /// `transform` into `colors`, and in the same pass writes the clip coordinates and the
-    /// eye-space positions and normals that `vertex` asks for.
-    ///
-    /// Fails, before writing anything, when an input or output length differs from the
-    /// input's.
-    pub fn shade_front_end<P, O>(
-        &self,
-        transform: &Transform,
-        points: &P,
-        colors: &mut O,
-        vertex: &mut VertexOutputs<'_>,
-    ) -> Result<(), ShadeError>
-    where
-        P: PointSource + ?Sized,
-        O: Output + ?Sized,
-    {
-        let n = points.len()?;
-        colors.check_len(n)?;
-        check_len("clip", n, vertex.clip.as_deref().map(<[Vec4]>::len))?;
-        check_len(
-            "eye_position",
-            n,
-            vertex.eye_position.as_deref().map(<[Vec3]>::len),
-        )?;
-        check_len(
-            "eye_normal",
-            n,
-            vertex.eye_normal.as_deref().map(<[Vec3]>::len),
-        )?;
-        let mut start = 0;
-        while start < n {
-            let count = (n - start).min(LANES);
-            let object = points.load(start, count);
-            let eye = transform.eye_coordinates(&object);
-            colors.store(start, count, &self.shade_batch(&eye));
-            if let Some(out) = vertex.clip.as_deref_mut() {
-                let [x, y, z, w] = transform
-                    .clip_coordinates(&object.position)
-                    .map(f32x8::to_array);
-                for (i, o) in out[start..start + count].iter_mut().enumerate() {
-                    *o = Vec4::new(x[i], y[i], z[i], w[i]);
-                }
-            }
-            if let Some(out) = vertex.eye_position.as_deref_mut() {
-                store_vec3(out, start, count, &eye.position);
-            }
-            if let Some(out) = vertex.eye_normal.as_deref_mut() {
-                let normal = if self.state().normalize {
-                    crate::kernel::normalize_lanes(eye.normal)
-                } else {
-                    eye.normal
-                };
-                store_vec3(out, start, count, &normal);
-            }
-            start += count;
-        }
-        Ok(())
-    }
 }
 
 /// One vertex through the scalar front end ([`reference_vertex`]).

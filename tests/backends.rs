@@ -43,8 +43,14 @@ fn the_portable_backend_runs_everywhere_and_detection_picks_a_supported_one() {
 fn with_backend_refuses_what_the_cpu_lacks_and_keeps_the_rest() {
     let shader = Shader::new(&LightingState::with_lights([Light::light0()])).unwrap();
     for b in Backend::ALL {
-        match (b.check(), shader.clone().with_backend(b)) {
-            (Ok(()), Ok(s)) => assert_eq!(s.backend(), b),
+        match (b.check(), shader.with_backend(b)) {
+            (Ok(token), Ok(s)) => {
+                assert_eq!(token.backend(), b);
+                assert_eq!(s.backend(), b);
+                // The copy keeps the state, and the original its backend.
+                assert_eq!(s.state(), shader.state());
+                assert_eq!(shader.backend(), Backend::selected());
+            }
             (Err(want), Err(got)) => assert_eq!(got, want),
             (check, made) => panic!("{b:?}: check {check:?} but with_backend {made:?}"),
         }
@@ -101,10 +107,39 @@ fn the_environment_variable_chooses_the_backend() {
     for b in Backend::ALL.into_iter().filter(|b| b.is_supported()) {
         run(b.name(), b);
     }
-    // An unknown name falls back to detection, with one line on stderr saying why.
+    // An unknown name falls back to detection, silently: the library prints nothing
+    // (a program asks `Backend::from_env` for the reason, as the child below does).
     let stderr = run("sse9", Backend::detect());
     assert!(
-        stderr.contains("GL_LIGHTING_BACKEND=\"sse9\" names no backend"),
-        "{stderr}"
+        !stderr.contains("gl-lighting:"),
+        "the library printed: {stderr}"
+    );
+}
+
+#[test]
+fn an_unusable_environment_variable_is_reported_by_from_env() {
+    if std::env::var("GL_LIGHTING_TEST_CHILD").is_ok() {
+        let err = Backend::from_env().expect_err("sse9 names no backend");
+        assert_eq!(
+            err.to_string(),
+            "GL_LIGHTING_BACKEND=\"sse9\" names no backend (portable, avx2 or avx512)"
+        );
+        assert_eq!(Backend::selected(), Backend::detect());
+        return;
+    }
+    let out = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "an_unusable_environment_variable_is_reported_by_from_env",
+            "--nocapture",
+        ])
+        .env("GL_LIGHTING_BACKEND", "sse9")
+        .env("GL_LIGHTING_TEST_CHILD", "1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
 }

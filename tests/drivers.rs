@@ -24,8 +24,9 @@ use common::{Columns, SOA_NAMES, bits};
 use gl_lighting::strategies::{self, Config};
 use gl_lighting::verify::{self, Point, Verdict};
 use gl_lighting::{
-    AosPoints, ColorMaterial, ColorMaterialMode, ColorOutput, ColorTarget, Face, LightingState,
-    Outputs, ShadeError, Shader, SoaColorsMut, SoaPoints, Vertex, rgba8,
+    AosPoints, ColorFormat, ColorMaterial, ColorMaterialMode, ColorOutput, Face, LightingState,
+    Outputs, RawStream, ShadeError, Shader, SoaColorsMut, SoaPoints, StridedColors, StridedPoints,
+    Target, Vertex, rgba8,
 };
 use glam::{Vec3, Vec3A, Vec4};
 use proptest::strategy::{Strategy, ValueTree};
@@ -223,6 +224,234 @@ fn assert_rgba8_matches(
     off_by_one
 }
 
+/// The floats of `v` as bytes, in memory order.
+fn bytes_of(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|f| f.to_ne_bytes()).collect()
+}
+
+/// `points` as `stride`-byte records in one buffer: the position's floats at byte
+/// `offsets[0]`, the normal's at `offsets[1]`, the color's at `offsets[2]` (none when it is
+/// 0), and the guard float 1234.5 everywhere else.
+fn records(points: &[Point], stride: usize, offsets: [usize; 3]) -> Vec<u8> {
+    let mut bytes = bytes_of(&vec![1234.5; (points.len() * stride).div_ceil(4)]);
+    bytes.truncate(points.len() * stride);
+    for (i, p) in points.iter().enumerate() {
+        let fields = [
+            (offsets[0], p.position.to_array().to_vec()),
+            (offsets[1], p.normal.to_array().to_vec()),
+            (offsets[2], p.color.to_array().to_vec()),
+        ];
+        for (offset, floats) in fields.into_iter().take(if offsets[2] == 0 { 2 } else { 3 }) {
+            let at = i * stride + offset;
+            bytes[at..at + 4 * floats.len()].copy_from_slice(&bytes_of(&floats));
+        }
+    }
+    bytes
+}
+
+/// Every strided layout against the AoS results (`aos` without colors, `aos_colored` with).
+fn check_strided(
+    shader: &Shader,
+    input: &Input,
+    colored: &AosPoints<'_>,
+    aos: &[Vec4],
+    aos_colored: &[Vec4],
+) {
+    let n = input.points.len();
+    // Packed {position, normal} records, records with a gap and odd, unaligned records
+    // with a color.
+    for (stride, offsets) in [(24, [0, 12, 0]), (32, [4, 16, 0]), (45, [1, 13, 25])] {
+        let bytes = records(&input.points, stride, offsets);
+        let with_color = offsets[2] != 0;
+        let points = StridedPoints::interleaved(
+            &bytes,
+            n,
+            stride,
+            offsets[0],
+            offsets[1],
+            with_color.then_some(offsets[2]),
+        )
+        .expect("in bounds");
+        let mut got = vec![Vec4::NAN; n];
+        shader.shade(&points, &mut got).unwrap();
+        let want = if with_color { aos_colored } else { aos };
+        assert_eq!(bits(&got), bits(want), "stride {stride}, {n} points");
+    }
+    // Separate position and normal arrays, read through raw pointers.
+    let position = bytes_of(
+        &input
+            .position
+            .iter()
+            .flat_map(|v| v.to_array())
+            .collect::<Vec<_>>(),
+    );
+    let normal = bytes_of(
+        &input
+            .normal
+            .iter()
+            .flat_map(|v| v.to_array())
+            .collect::<Vec<_>>(),
+    );
+    // SAFETY: each buffer holds `n` 12-byte elements at stride 12, unwritten during the
+    // call.
+    let points = unsafe {
+        StridedPoints::from_raw(
+            n,
+            RawStream {
+                ptr: position.as_ptr(),
+                stride: 12,
+            },
+            RawStream {
+                ptr: normal.as_ptr(),
+                stride: 12,
+            },
+            None,
+        )
+    }
+    .expect("valid strides");
+    let mut got = vec![Vec4::NAN; n];
+    shader.shade(&points, &mut got).unwrap();
+    assert_eq!(bits(&got), bits(aos), "separate arrays, {n} points");
+
+    // Strided outputs at an offset, with guard bytes around and between the colors.
+    let mut packed8 = vec![[0u8; 4]; n];
+    shader.shade(colored, packed8.as_mut_slice()).unwrap();
+    for (stride, format) in [
+        (16, ColorFormat::Float),
+        (20, ColorFormat::Float),
+        (45, ColorFormat::Float),
+        (4, ColorFormat::Rgba8),
+        (7, ColorFormat::Rgba8),
+    ] {
+        const GUARD: u8 = 0x5A;
+        let size = format.size();
+        let mut bytes = vec![GUARD; 3 + n * stride + 2];
+        {
+            let mut out = StridedColors::new(&mut bytes, n, 3, stride, format).expect("in bounds");
+            shader.shade(colored, &mut out).unwrap();
+        }
+        for i in 0..n {
+            let at = 3 + i * stride;
+            let row = &bytes[at..at + size];
+            match format {
+                ColorFormat::Float => {
+                    let got: Vec<u32> = row
+                        .chunks(4)
+                        .map(|b| u32::from_ne_bytes(b.try_into().unwrap()))
+                        .collect();
+                    let want = aos_colored[i].to_array().map(f32::to_bits);
+                    assert_eq!(got, want, "strided Vec4 output, stride {stride}, point {i}");
+                }
+                _ => assert_eq!(row, packed8[i], "strided RGBA8, stride {stride}, point {i}"),
+            }
+            let gap = &bytes[at + size..(at + stride).min(bytes.len())];
+            assert!(
+                gap.iter().all(|&b| b == GUARD),
+                "stride {stride}: wrote between colors"
+            );
+        }
+        assert!(
+            bytes[..3].iter().all(|&b| b == GUARD),
+            "stride {stride}: wrote before"
+        );
+    }
+}
+
+#[test]
+fn strided_layouts_reject_what_does_not_fit() {
+    let bytes = vec![0u8; 100];
+    // A reader needs only the last element's 12 bytes, not a whole last record: positions
+    // from byte 17 end at 17 + 3 · 24 + 12 = 101 > 100.
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, 4, 24, 17, 0, None).unwrap_err(),
+        ShadeError::OutOfBounds {
+            what: "position",
+            needed: 101,
+            available: 100
+        }
+    );
+    // Five records: 4 · 24 + 12 = 108 > 100 even from byte 0.
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, 5, 24, 0, 12, None).unwrap_err(),
+        ShadeError::OutOfBounds {
+            what: "position",
+            needed: 108,
+            available: 100
+        }
+    );
+    // Normals from byte 17: the last ends at 17 + 3 · 24 + 12 = 101 > 100.
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, 4, 24, 0, 17, None).unwrap_err(),
+        ShadeError::OutOfBounds {
+            what: "normal",
+            needed: 101,
+            available: 100
+        }
+    );
+    // From byte 16 the last normal ends at exactly 100, overlapping the next record's
+    // position (which a reader allows).
+    assert!(StridedPoints::interleaved(&bytes, 4, 24, 0, 16, None).is_ok());
+    assert!(StridedPoints::interleaved(&bytes, 4, 24, 0, 12, None).is_ok());
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, 4, 11, 0, 12, None).unwrap_err(),
+        ShadeError::StrideTooSmall {
+            what: "position",
+            stride: 11,
+            element: 12
+        }
+    );
+    // Colors are 16 bytes: a 12-byte stride fits positions and normals but not colors.
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, 2, 12, 0, 0, Some(0)).unwrap_err(),
+        ShadeError::StrideTooSmall {
+            what: "color",
+            stride: 12,
+            element: 16
+        }
+    );
+    assert_eq!(
+        StridedPoints::interleaved(&bytes, usize::MAX / 2, 24, 0, 12, None).unwrap_err(),
+        ShadeError::TooLarge {
+            what: "position",
+            count: usize::MAX / 2,
+            stride: 24
+        }
+    );
+    // An empty input needs no bytes at all.
+    assert!(StridedPoints::interleaved(&[], 0, 24, 0, 12, None).is_ok());
+
+    let mut out = vec![0u8; 64];
+    // Four RGBA8 colors at stride 16 from byte 4: 4 + 3 · 16 + 4 = 56 <= 64.
+    assert!(StridedColors::new(&mut out, 4, 4, 16, ColorFormat::Rgba8).is_ok());
+    // Four float colors: 4 + 3 · 16 + 16 = 68 > 64.
+    assert_eq!(
+        StridedColors::new(&mut out, 4, 4, 16, ColorFormat::Float).unwrap_err(),
+        ShadeError::OutOfBounds {
+            what: "colors",
+            needed: 68,
+            available: 64
+        }
+    );
+    assert_eq!(
+        StridedColors::new(&mut out, 2, 0, 8, ColorFormat::Float).unwrap_err(),
+        ShadeError::StrideTooSmall {
+            what: "colors",
+            stride: 8,
+            element: 16
+        }
+    );
+    // The messages name the stream and the numbers.
+    assert_eq!(
+        ShadeError::StrideTooSmall {
+            what: "normal",
+            stride: 8,
+            element: 12
+        }
+        .to_string(),
+        "normal: stride 8 is smaller than the element (12 bytes), so elements would overlap"
+    );
+}
+
 #[test]
 fn every_layout_and_output_matches_the_reference_at_every_length() {
     let mut runner = TestRunner::deterministic();
@@ -289,6 +518,10 @@ fn every_layout_and_output_matches_the_reference_at_every_length() {
                 let soa = soa.to_vec4();
                 assert_matches_reference(&state, &colored, &[(ColorOutput::Color, &soa)], "SoA");
                 assert_eq!(bits(&soa), bits(&aos_colored), "SoA vs AoS, {n} points");
+
+                // Strided input and output: the same bits as AoS and RGBA8 whatever the
+                // stride, with nothing written between the colors.
+                check_strided(&shader, &input, &colored, &aos, &aos_colored);
 
                 // RGBA8.
                 let mut bytes = vec![[7u8; 4]; n];
@@ -508,7 +741,7 @@ fn empty_input_is_fine_everywhere() {
         shader.shade_soa([&[], &[], &[]], [&[], &[], &[]], &mut soa.target()),
         Ok(())
     );
-    assert_eq!(ColorTarget::len(&soa.target()), 0);
+    assert_eq!(Target::from(soa.target()).check_len("output", 0), Ok(()));
 }
 
 /// A `Vec` is an output like its slice. With no lights and GL's default material and light

@@ -7,8 +7,8 @@ mod common;
 
 use common::{close_abs3, close_abs4};
 use gl_lighting::transform::{
-    EyeVertex, ObjectSpace, SINGULAR_LIMIT, Transform, TransformError, TransformState,
-    VertexOutputs, reference_shade, reference_vertex,
+    EyeVertex, SINGULAR_LIMIT, Transform, TransformError, TransformState, VertexOutputs,
+    reference_shade, reference_vertex,
 };
 use gl_lighting::{
     AosPoints, ColorControl, ColorMaterial, ColorMaterialMode, ColorOutput, Face, Light,
@@ -800,8 +800,8 @@ fn mismatched_lengths_are_errors_before_anything_is_written() {
 }
 
 #[test]
-fn object_space_source_through_shade_equals_the_front_end_driver() {
-    // `Shader::shade(&ObjectSpace::new(..))` with several color outputs is the same pass as
+fn object_space_with_several_outputs_equals_the_front_end_driver() {
+    // `Shader::shade_object` with several color outputs is the same pass as
     // `shade_front_end`, bit for bit.
     let shader = Shader::new(&busy_state()).unwrap();
     let t = busy_transform();
@@ -816,9 +816,7 @@ fn object_space_source_through_shade_equals_the_front_end_driver() {
         let mut outputs = Outputs::new()
             .with(ColorOutput::Color, &mut front[..])
             .with(ColorOutput::BackColor, &mut back[..]);
-        shader
-            .shade(&ObjectSpace::new(&t, &points), &mut outputs)
-            .unwrap();
+        shader.shade_object(&t, &points, &mut outputs).unwrap();
     }
     let mut driver = vec![Vec4::ZERO; 21];
     shader

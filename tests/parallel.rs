@@ -70,10 +70,15 @@ fn shaders() -> Vec<Shader> {
         .collect()
 }
 
-fn par<P, O>(shader: &Shader, points: &P, out: O, grain: Option<usize>) -> Result<(), ShadeError>
+fn par<P, O>(
+    shader: &Shader,
+    points: &P,
+    out: &mut O,
+    grain: Option<usize>,
+) -> Result<(), ShadeError>
 where
-    P: gl_lighting::PointSource + Sync + ?Sized,
-    O: gl_lighting::parallel::SplitOutput,
+    P: gl_lighting::AsSource + ?Sized,
+    O: gl_lighting::Output + ?Sized,
 {
     match grain {
         Some(g) => shader.shade_par_with(points, out, g),
@@ -114,7 +119,7 @@ fn soa_in_soa_out_matches_the_single_threaded_driver() {
             shader.shade(&points, &mut soa_out(&mut expected)).unwrap();
             for grain in GRAINS {
                 let mut got = soa_channels(n);
-                par(&shader, &points, soa_out(&mut got), grain).unwrap();
+                par(&shader, &points, &mut soa_out(&mut got), grain).unwrap();
                 assert_eq!(
                     channel_bits(&got),
                     channel_bits(&expected),
@@ -208,7 +213,7 @@ fn length_mismatches_are_errors_and_write_nothing() {
     let mut channels = soa_channels(100);
     channels[2].pop();
     assert_eq!(
-        shader.shade_par_with(&soa.points(), soa_out(&mut channels), 8),
+        shader.shade_par_with(&soa.points(), &mut soa_out(&mut channels), 8),
         Err(ShadeError::LengthMismatch {
             what: "output.b",
             expected: 100,

@@ -147,7 +147,7 @@ fn every_layout_gives_the_drivers_bits_on_every_scenario_and_backend() {
             rust.shade(&vertices[..], &mut expected[..]).unwrap();
             let shader = c_shader(&scenario.state, &name);
 
-            // Packed Vertex records and a separate Vec4 array: the built-in fast paths.
+            // Packed Vertex records and a separate Vec4 array.
             let mut packed = vec![Vec4::NAN; N];
             let points = GlLightingPoints {
                 count: N,
@@ -167,7 +167,7 @@ fn every_layout_gives_the_drivers_bits_on_every_scenario_and_backend() {
             );
             shade(&shader, &points, &[out]);
 
-            // In place, in one interleaved struct: the raw-pointer paths.
+            // In place, in one interleaved struct.
             let mut v = c_vertices(&vertices, None);
             let vbase = v.as_mut_ptr();
             let base = vbase.cast::<u8>();
@@ -574,6 +574,32 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
             GlLightingStatus::InvalidEnum,
             "outputs[0].format: 9 is not GL_LIGHTING_FORMAT_RGBA32F (0) or GL_LIGHTING_FORMAT_RGBA8 (1)",
         ),
+        // A non-NULL color stream is checked even though color material is off (the
+        // header's rule), so a wrong stride is caught before it is ever read.
+        (
+            GlLightingPoints {
+                color_stride: 8,
+                ..points_of(v.as_ptr(), v.len(), true)
+            },
+            good_out,
+            GlLightingStatus::InvalidStride,
+            "points.color_stride: 8 is smaller than the element (16 bytes), so elements would overlap",
+        ),
+        (
+            GlLightingPoints {
+                count: usize::MAX / 40,
+                position_stride: 12,
+                normal_stride: 12,
+                color_stride: 80,
+                ..points_of(v.as_ptr(), v.len(), true)
+            },
+            GlLightingOutput {
+                count: usize::MAX / 40,
+                ..good_out
+            },
+            GlLightingStatus::SizeOverflow,
+            "points.count: 461168601842738790 elements at points.color_stride 80 span more than PTRDIFF_MAX bytes",
+        ),
     ];
     for (points, out_desc, status, message) in cases {
         // SAFETY: every pointer is live or NULL; the API checks before reading.
@@ -582,6 +608,226 @@ fn misuse_of_the_streams_is_reported_before_anything_is_written() {
         assert_eq!(got, (status, message.to_owned()));
     }
     assert!(out.iter().all(|c| *c == [-7.0; 4]), "nothing was written");
+
+    // Up to GL_LIGHTING_MAX_OUTPUTS outputs in one call, one more is refused.
+    let many = vec![good_out; GL_LIGHTING_MAX_OUTPUTS + 1];
+    let points = points_of(v.as_ptr(), v.len(), false);
+    // SAFETY: as above.
+    let got = status_and_message(|| unsafe {
+        gl_lighting_shade(shader.0, &points, many.as_ptr(), many.len())
+    });
+    assert_eq!(
+        got,
+        (
+            GlLightingStatus::LengthMismatch,
+            "output_count: 17 is more than GL_LIGHTING_MAX_OUTPUTS (16), the most outputs one \
+             call fills in one pass"
+                .to_owned()
+        )
+    );
+    assert!(out.iter().all(|c| *c == [-7.0; 4]), "nothing was written");
+    shade(&shader, &points, &many[..GL_LIGHTING_MAX_OUTPUTS]);
+    assert!(out.iter().all(|c| c[3] == 1.0), "16 outputs are shaded");
+}
+
+/// Points in one byte buffer: `n` records of `stride` bytes with the position at byte
+/// `offsets[0]`, the normal at `offsets[1]` and the color at `offsets[2]` of each (the
+/// buffer itself starts one byte past an aligned address, so no element is aligned).
+struct Records {
+    bytes: Vec<u8>,
+    stride: usize,
+}
+
+impl Records {
+    fn new(stride: usize, points: &[(Vec3, Vec3, Vec4)], offsets: [usize; 3]) -> Self {
+        let mut bytes = vec![0xA5u8; 1 + points.len() * stride + 16];
+        for (i, (p, n, c)) in points.iter().enumerate() {
+            let record = 1 + i * stride;
+            let put = |bytes: &mut Vec<u8>, at: usize, floats: &[f32]| {
+                for (k, f) in floats.iter().enumerate() {
+                    bytes[record + at + 4 * k..][..4].copy_from_slice(&f.to_ne_bytes());
+                }
+            };
+            put(&mut bytes, offsets[0], &p.to_array());
+            put(&mut bytes, offsets[1], &n.to_array());
+            if offsets[2] + 16 <= stride {
+                put(&mut bytes, offsets[2], &c.to_array());
+            }
+        }
+        Self { bytes, stride }
+    }
+
+    fn at(&mut self, offset: usize) -> *mut u8 {
+        // SAFETY (pointer arithmetic): within the buffer, one past its first byte.
+        unsafe { self.bytes.as_mut_ptr().add(1 + offset) }
+    }
+
+    fn floats(&self, i: usize, offset: usize) -> [u32; 4] {
+        let at = 1 + i * self.stride + offset;
+        core::array::from_fn(|k| {
+            u32::from_ne_bytes(self.bytes[at + 4 * k..][..4].try_into().unwrap())
+        })
+    }
+
+    fn bytes4(&self, i: usize, offset: usize) -> [u8; 4] {
+        let at = 1 + i * self.stride + offset;
+        self.bytes[at..at + 4].try_into().unwrap()
+    }
+}
+
+/// Every stride (the packed 24, 32, an odd 45, separate 12-byte arrays, different strides
+/// per stream), every partial length, every backend, with and without color material:
+/// the C API's colors are the crate's own driver's, bit for bit, whether the outputs are
+/// separate or in the same records as the inputs.
+#[test]
+fn every_stride_gives_the_drivers_bits() {
+    let file = scenarios();
+    let spot8 = file.scenario("spot8").unwrap().state.clone();
+    let vertices = file.generator.vertices(1003);
+    let all: Vec<(Vec3, Vec3, Vec4)> = vertices
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let c = Vec4::new((i % 7) as f32 / 6.0, (i % 11) as f32 / 10.0, 0.5, 1.0);
+            (Vec3::from(v.position), Vec3::from(v.normal), c)
+        })
+        .collect();
+    for backend in gl_lighting::Backend::ALL
+        .into_iter()
+        .filter(|b| b.is_supported())
+    {
+        let name = std::ffi::CString::new(backend.name()).unwrap();
+        for state in [&spot8, &every_stream_state()] {
+            let rust = Shader::new(state).unwrap().with_backend(backend).unwrap();
+            let shader = c_shader(state, &name);
+            for n in [1, 7, 8, 9, 15, 16, 17, 31, 33, 1003] {
+                let pts = &all[..n];
+                let (position, normal, color): (Vec<Vec3>, Vec<Vec3>, Vec<Vec4>) = (
+                    pts.iter().map(|p| p.0).collect(),
+                    pts.iter().map(|p| p.1).collect(),
+                    pts.iter().map(|p| p.2).collect(),
+                );
+                let aos = AosPoints {
+                    position: &position,
+                    normal: &normal,
+                    color: Some(&color),
+                };
+                // Front color and back primary, with the points' colors and without.
+                let expected = |color| {
+                    let (mut front, mut back) = (vec![Vec4::ZERO; n], vec![Vec4::ZERO; n]);
+                    let points = AosPoints { color, ..aos };
+                    rust.shade(
+                        &points,
+                        &mut Outputs::new()
+                            .with(ColorOutput::Color, &mut front)
+                            .with(ColorOutput::BackPrimary, &mut back),
+                    )
+                    .unwrap();
+                    (front, back)
+                };
+                let (colored, white) = (expected(Some(&color[..])), expected(None));
+                let (front, _) = &colored;
+                // (stride, offsets of position, normal, color; the in-place RGBA8 output)
+                let layouts: [(usize, [usize; 3], usize); 4] = [
+                    (24, [0, 12, 24], 0),
+                    (32, [0, 12, 32], 24),
+                    (45, [0, 12, 24], 40),
+                    (48, [28, 0, 12], 40),
+                ];
+                for (stride, offsets, rgba8_at) in layouts {
+                    let mut r = Records::new(stride, pts, offsets);
+                    let has_color = offsets[2] + 16 <= stride;
+                    let mut sep = vec![[f32::NAN; 5]; n];
+                    let points = GlLightingPoints {
+                        count: n,
+                        position: r.at(offsets[0]).cast(),
+                        position_stride: stride,
+                        normal: r.at(offsets[1]).cast(),
+                        normal_stride: stride,
+                        color: if has_color {
+                            r.at(offsets[2]).cast()
+                        } else {
+                            ptr::null()
+                        },
+                        color_stride: stride,
+                    };
+                    let mut outs = vec![output(
+                        GL_LIGHTING_STREAM_BACK_PRIMARY,
+                        GL_LIGHTING_FORMAT_RGBA32F,
+                        // SAFETY (pointer arithmetic): within the first 20-byte row.
+                        unsafe { sep.as_mut_ptr().cast::<u8>().add(3) },
+                        20,
+                        n,
+                    )];
+                    if rgba8_at > 0 {
+                        outs.push(output(
+                            GL_LIGHTING_STREAM_COLOR,
+                            GL_LIGHTING_FORMAT_RGBA8,
+                            r.at(rgba8_at),
+                            stride,
+                            n,
+                        ));
+                    }
+                    shade(&shader, &points, &outs);
+                    let what = format!("{} stride {stride} n {n}", backend.name());
+                    let (front, back) = if has_color { &colored } else { &white };
+                    for i in 0..n {
+                        let got: [f32; 4] = core::array::from_fn(|k| {
+                            // SAFETY: reads 4 floats of the 20-byte row at byte offset 3.
+                            unsafe {
+                                sep.as_ptr()
+                                    .cast::<u8>()
+                                    .add(20 * i + 3 + 4 * k)
+                                    .cast::<f32>()
+                                    .read_unaligned()
+                            }
+                        });
+                        assert_eq!(
+                            got.map(f32::to_bits),
+                            back[i].to_array().map(f32::to_bits),
+                            "{what}: back primary #{i}"
+                        );
+                        if rgba8_at > 0 {
+                            assert_eq!(r.bytes4(i, rgba8_at), rgba8(front[i]), "{what} #{i}");
+                        }
+                        assert_eq!(
+                            r.floats(i, offsets[0])[..3],
+                            pts[i].0.to_array().map(f32::to_bits),
+                            "{what}: input #{i} untouched"
+                        );
+                    }
+                }
+
+                // Separate position and normal arrays, 12 bytes apart each, colors packed.
+                let mut sep = vec![[f32::NAN; 4]; n];
+                let points = GlLightingPoints {
+                    count: n,
+                    position: position.as_ptr().cast(),
+                    position_stride: 12,
+                    normal: normal.as_ptr().cast(),
+                    normal_stride: 12,
+                    color: color.as_ptr().cast(),
+                    color_stride: 16,
+                };
+                let o = output(
+                    GL_LIGHTING_STREAM_COLOR,
+                    GL_LIGHTING_FORMAT_RGBA32F,
+                    sep.as_mut_ptr().cast(),
+                    16,
+                    n,
+                );
+                shade(&shader, &points, &[o]);
+                for i in 0..n {
+                    assert_eq!(
+                        sep[i].map(f32::to_bits),
+                        front[i].to_array().map(f32::to_bits),
+                        "{} separate n {n} #{i}",
+                        backend.name()
+                    );
+                }
+            }
+        }
+    }
 }
 
 #[test]

@@ -186,6 +186,12 @@ int main(void) {
     o.stride = 3;
     expect(gl_lighting_shade(shader, &p, &o, 1), GL_LIGHTING_STATUS_INVALID_STRIDE,
            "rgba8 outputs[0].stride = 3 (< 4)");
+    /* A non-NULL color stream is checked even with color material off (it is not read). */
+    valid(&p, &o);
+    p.color = v[0].color;
+    p.color_stride = 8;
+    expect(gl_lighting_shade(shader, &p, &o, 1), GL_LIGHTING_STATUS_INVALID_STRIDE,
+           "points.color_stride = 8 (< 16), unread");
 
     /* Counts whose byte size overflows. */
     valid(&p, &o);
@@ -215,6 +221,14 @@ int main(void) {
            "outputs[1].count = N + 1");
     expect(gl_lighting_shade(shader, &p, &o, 0), GL_LIGHTING_STATUS_LENGTH_MISMATCH,
            "output_count = 0");
+    {
+        GlLightingOutput many[GL_LIGHTING_MAX_OUTPUTS + 1];
+        for (i = 0; i < GL_LIGHTING_MAX_OUTPUTS + 1; i++) {
+            many[i] = o;
+        }
+        expect(gl_lighting_shade(shader, &p, many, GL_LIGHTING_MAX_OUTPUTS + 1),
+               GL_LIGHTING_STATUS_LENGTH_MISMATCH, "output_count = MAX_OUTPUTS + 1");
+    }
 
     /* Unknown enumerants. */
     valid(&p, &o);

@@ -319,6 +319,7 @@ fn reference_color(which: ColorOutput, shaded: &reference::Shaded) -> Vec4 {
         ColorOutput::Color | ColorOutput::BackColor => face.color,
         ColorOutput::Primary | ColorOutput::BackPrimary => face.primary,
         ColorOutput::Secondary | ColorOutput::BackSecondary => face.secondary,
+        other => unimplemented!("an output the plates do not draw: {other:?}"),
     }
 }
 

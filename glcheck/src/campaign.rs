@@ -52,7 +52,10 @@ pub fn config_for(seed: u64) -> Config {
 
 /// The campaign's scene of `seed`.
 pub fn scene_for(seed: u64, vertices: usize) -> Result<Scene, String> {
-    strategies::random_scene(seed, &config_for(seed), vertices).map_err(|e| e.to_string())
+    let mut scene =
+        strategies::random_scene(seed, &config_for(seed), vertices).map_err(|e| e.to_string())?;
+    crate::boundary::weight(&mut scene, seed);
+    Ok(scene)
 }
 
 /// One value outside the rules, with the class it falls in.
@@ -64,17 +67,68 @@ pub struct Deviation {
     pub check: ColorCheck,
 }
 
-/// Renders `scene` and returns its values outside the verify rules, classified, and the
-/// number of values compared; an error if the method's own consistency check fails.
+/// What the campaign judges: an implementation that lights a scene's vertices.
+pub trait Subject {
+    /// The streams it produced for `scene`, and the number of values its own method check
+    /// compared (an error if that check failed).
+    fn outputs(&mut self, scene: &Scene) -> Result<(Vec<(ColorOutput, Vec<Vec4>)>, usize), String>;
+    /// The class of a value outside the rules.
+    fn classify(
+        &self,
+        state: &LightingState,
+        v: &SceneVertex,
+        c: &ColorCheck,
+        terms: &Terms,
+    ) -> &'static str;
+    /// Called between scenes, every `n`th: may start a fresh context.
+    fn refresh(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    /// `GL_RENDERER` and friends.
+    fn describe(&self) -> String;
+}
+
+/// Mesa's fixed-function lighting, through [`Renderer`].
+pub struct FixedFunction(pub Renderer);
+
+impl Subject for FixedFunction {
+    fn outputs(&mut self, scene: &Scene) -> Result<(Vec<(ColorOutput, Vec<Vec4>)>, usize), String> {
+        let rendered = self.0.render(scene, true)?;
+        if let Some(m) = rendered.method_mismatches.first() {
+            return Err(format!("the method's own check failed: {m}"));
+        }
+        Ok((draw::streams(&rendered.output), rendered.method_values))
+    }
+
+    fn classify(
+        &self,
+        state: &LightingState,
+        v: &SceneVertex,
+        c: &ColorCheck,
+        terms: &Terms,
+    ) -> &'static str {
+        classify(state, v, c, terms)
+    }
+
+    fn refresh(&mut self) -> Result<(), String> {
+        // A context keeps every program it compiled (about 1 MB a scene on llvmpipe, and
+        // slower as it grows): start a fresh one now and then.
+        self.0 = Renderer::new()?;
+        Ok(())
+    }
+
+    fn describe(&self) -> String {
+        self.0.describe()
+    }
+}
+
+/// Lights `scene` with `subject` and returns its values outside the verify rules,
+/// classified, the number of values compared and the method check's count.
 pub fn deviations(
-    renderer: &Renderer,
+    subject: &mut dyn Subject,
     scene: &Scene,
 ) -> Result<(Vec<Deviation>, usize, usize), String> {
-    let rendered = renderer.render(scene, true)?;
-    if let Some(m) = rendered.method_mismatches.first() {
-        return Err(format!("the method's own check failed: {m}"));
-    }
-    let streams = draw::streams(&rendered.output);
+    let (streams, method_values) = subject.outputs(scene)?;
     let outputs: Vec<(ColorOutput, &[Vec4])> =
         streams.iter().map(|(o, v)| (*o, v.as_slice())).collect();
     let position: Vec<_> = scene.vertices.iter().map(|v| v.position).collect();
@@ -104,12 +158,12 @@ pub fn deviations(
                 v.color.unwrap_or(reference::DEFAULT_COLOR),
             );
             Deviation {
-                class: classify(&scene.state, v, &c, &terms),
+                class: subject.classify(&scene.state, v, &c, &terms),
                 check: c,
             }
         })
         .collect();
-    Ok((found, n, rendered.method_values))
+    Ok((found, n, method_values))
 }
 
 fn is_back(o: ColorOutput) -> bool {
@@ -167,6 +221,17 @@ pub fn classify(
             state.material.shininess
         }
     };
+    // A long normal raised to a high shininess: the reference saturates the power at
+    // FACTOR_LIMIT (a decided edge case), Mesa computes it in f32 up to infinity, then
+    // inf * 0 (a closed gate, a spot factor or a product of 0) or inf - inf, for any light
+    // of the face.
+    if face
+        .lights
+        .iter()
+        .any(|t| t.n_dot_h.powf(shininess(back)) >= reference::FACTOR_LIMIT)
+    {
+        return "specular-power-saturation";
+    }
     // Mesa drops the specular exponent when no active face has one (both zero, or the
     // front's zero with one-sided lighting): then LIT gets n.VP as its exponent.
     let all_zero =
@@ -179,7 +244,11 @@ pub fn classify(
                 && (l.constant_attenuation != 1.0
                     || l.linear_attenuation != 0.0
                     || l.quadratic_attenuation != 0.0);
-            (attenuated || l.spot_cutoff != 180.0) && t.specular_gate == 1.0 && specular_differs(t)
+            // (n.VP)^(n.VP) overflows for a long normal: then even a zero term (a spot
+            // factor or a product of 0) is inf * 0 = NaN.
+            (attenuated || l.spot_cutoff != 180.0)
+                && t.specular_gate == 1.0
+                && (specular_differs(t) || t.n_dot_vp.powf(t.n_dot_vp) >= f32::MAX)
         })
     {
         return "shininess-0-exponent-n.VP";
@@ -239,9 +308,9 @@ fn light_terms(l: &LightTerms) -> String {
 
 /// Shrinks `scene` to one vertex and the fewest lights and features with which Mesa still
 /// shows `class`.
-fn minimize(renderer: &Renderer, scene: &Scene, vertex: usize, class: &str) -> Scene {
-    let shows = |s: &Scene| {
-        deviations(renderer, s)
+pub fn minimize(subject: &mut dyn Subject, scene: &Scene, vertex: usize, class: &str) -> Scene {
+    let mut shows = |s: &Scene| {
+        deviations(subject, s)
             .map(|(d, _, _)| d.iter().any(|d| d.class == class))
             .unwrap_or(false)
     };
@@ -337,28 +406,50 @@ pub fn driver_main(args: &Args) -> Result<bool, String> {
     let first: u64 = args.number("seed", 1)?;
     let count: u64 = args.number("scenes", 1000)?;
     let vertices: usize = args.number("vertices", 64)?;
-    let mut renderer = Renderer::new()?;
-    println!("driver: {}", renderer.describe());
+    let mut subject = FixedFunction(Renderer::new()?);
+    run(
+        &mut subject,
+        first,
+        count,
+        vertices,
+        args.get("dump").is_some(),
+        &|c| c != "unclassified",
+    )
+}
+
+/// The campaign on `subject`: seeds `first..first + count`, `vertices` each; prints every
+/// class with a minimal scene, the edge-case coverage, and returns whether every class
+/// seen is `accepted`.
+pub fn run(
+    subject: &mut dyn Subject,
+    first: u64,
+    count: u64,
+    vertices: usize,
+    dump: bool,
+    accepted: &dyn Fn(&str) -> bool,
+) -> Result<bool, String> {
+    if count == 0 {
+        return Err("--scenes: 0 scenes would check nothing".into());
+    }
+    println!("driver: {}", subject.describe());
+    let mut coverage = crate::boundary::Coverage::default();
     let start = Instant::now();
     let mut classes: BTreeMap<&'static str, Class> = BTreeMap::new();
     let (mut values, mut failing_scenes, mut method_values) = (0usize, 0usize, 0usize);
     for seed in first..first + count {
-        // A context keeps every program it compiled (about 1 MB a scene on llvmpipe, and
-        // slower as it grows): start a fresh one now and then.
         if seed != first && (seed - first).is_multiple_of(100) {
-            drop(renderer);
-            renderer = Renderer::new()?;
+            subject.refresh()?;
         }
         let scene = scene_for(seed, vertices)?;
-        let (found, n, m) =
-            deviations(&renderer, &scene).map_err(|e| format!("seed {seed}: {e}"))?;
+        coverage.record(&scene);
+        let (found, n, m) = deviations(subject, &scene).map_err(|e| format!("seed {seed}: {e}"))?;
         values += n;
         method_values += m;
         if !found.is_empty() {
             failing_scenes += 1;
         }
         let mut seen_here: Vec<&str> = Vec::new();
-        if args.get("dump").is_some() {
+        if dump {
             let mut vs: Vec<usize> = found
                 .iter()
                 .filter(|d| d.class == "unclassified")
@@ -399,8 +490,8 @@ pub fn driver_main(args: &Args) -> Result<bool, String> {
                 entry.worst_at = format!("seed {seed}: {}", d.check);
             }
             if new {
-                let min = minimize(&renderer, &scene, d.check.vertex, d.class);
-                let (min_found, _, _) = deviations(&renderer, &min)?;
+                let min = minimize(subject, &scene, d.check.vertex, d.class);
+                let (min_found, _, _) = deviations(subject, &min)?;
                 let v = min_found
                     .iter()
                     .find(|x| x.class == d.class)
@@ -419,11 +510,13 @@ pub fn driver_main(args: &Args) -> Result<bool, String> {
         first + count - 1,
         failing_scenes
     );
-    println!(
-        "method check: {method_values} values read two ways agree (front: points and flat \
-         triangles; back: clockwise triangles and glFrontFace(GL_CW); fixed-function sum and \
-         shader primary + secondary)"
-    );
+    if method_values > 0 {
+        println!(
+            "method check: {method_values} values read two ways agree (front: points and flat \
+             triangles; back: clockwise triangles and glFrontFace(GL_CW); fixed-function sum \
+             and shader primary + secondary)"
+        );
+    }
     if classes.is_empty() {
         println!("no deviations: every value within the verify rules");
     }
@@ -438,8 +531,9 @@ pub fn driver_main(args: &Args) -> Result<bool, String> {
         }
         print!("{}", c.details);
     }
+    print!("{}", coverage.table());
     // A value outside the rules that no documented class explains is a failure.
-    Ok(!classes.contains_key("unclassified"))
+    Ok(classes.keys().all(|c| accepted(c)))
 }
 
 /// `campaign`: [`driver_main`] on each driver in a child process, then the summary.

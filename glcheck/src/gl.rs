@@ -82,6 +82,20 @@ pub const GL_VERTEX_ARRAY: GLenum = 0x8074;
 pub const GL_NORMAL_ARRAY: GLenum = 0x8075;
 pub const GL_ARRAY_BUFFER: GLenum = 0x8892;
 pub const GL_STATIC_DRAW: GLenum = 0x88E4;
+pub const GL_VERTEX_SHADER: GLenum = 0x8B31;
+pub const GL_COLOR_ARRAY: GLenum = 0x8076;
+pub const GL_VERTEX_PROGRAM_TWO_SIDE: GLenum = 0x8643;
+pub const GL_ACTIVE_UNIFORMS: GLenum = 0x8B86;
+pub const GL_ACTIVE_ATTRIBUTES: GLenum = 0x8B89;
+pub const GL_SHADING_LANGUAGE_VERSION: GLenum = 0x8B8C;
+pub const GL_INT: GLenum = 0x1404;
+pub const GL_UNSIGNED_INT: GLenum = 0x1405;
+pub const GL_FLOAT_VEC2: GLenum = 0x8B50;
+pub const GL_FLOAT_VEC3: GLenum = 0x8B51;
+pub const GL_FLOAT_VEC4: GLenum = 0x8B52;
+pub const GL_BOOL: GLenum = 0x8B56;
+pub const GL_FLOAT_MAT3: GLenum = 0x8B5B;
+pub const GL_FLOAT_MAT4: GLenum = 0x8B5C;
 
 pub const OSMESA_FORMAT: c_int = 0x22;
 pub const OSMESA_DEPTH_BITS: c_int = 0x30;
@@ -202,6 +216,22 @@ gl_functions! {
     glBindBuffer: fn(GLenum, GLuint);
     glBufferData: fn(GLenum, isize, *const c_void, GLenum);
     glDeleteBuffers: fn(GLsizei, *const GLuint);
+    glDeleteShader: fn(GLuint);
+    glDeleteProgram: fn(GLuint);
+    glBindAttribLocation: fn(GLuint, GLuint, *const c_char);
+    glGetAttribLocation: fn(GLuint, *const c_char) -> GLint;
+    glGetUniformLocation: fn(GLuint, *const c_char) -> GLint;
+    glGetActiveUniform: fn(GLuint, GLuint, GLsizei, *mut GLsizei, *mut GLint, *mut GLenum, *mut c_char);
+    glUniform1i: fn(GLint, GLint);
+    glUniform1f: fn(GLint, GLfloat);
+    glUniform3f: fn(GLint, GLfloat, GLfloat, GLfloat);
+    glUniform4f: fn(GLint, GLfloat, GLfloat, GLfloat, GLfloat);
+    glUniformMatrix3fv: fn(GLint, GLsizei, GLboolean, *const GLfloat);
+    glUniformMatrix4fv: fn(GLint, GLsizei, GLboolean, *const GLfloat);
+    glVertexAttribPointer: fn(GLuint, GLint, GLenum, GLboolean, GLsizei, *const c_void);
+    glEnableVertexAttribArray: fn(GLuint);
+    glDisableVertexAttribArray: fn(GLuint);
+    glColorPointer: fn(GLint, GLenum, GLsizei, *const c_void);
 }
 
 /// A current OSMesa compatibility-profile context and its GL functions.

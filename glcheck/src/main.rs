@@ -20,19 +20,23 @@
 //! the benchmark scenarios. All FFI is in `gl.rs` and `draw.rs`.
 
 mod bench;
+mod boundary;
 mod campaign;
 mod draw;
 mod gl;
+mod shader;
 
 use gl_lighting::scene::Scene;
 use gl_lighting::strategies::{self, Config};
 use gl_lighting::verify;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: glcheck scene SCENE.json [-o OUT.json] [--driver D] | \
+pub const USAGE: &str = "usage: glcheck scene SCENE.json [-o OUT.json] [--driver D] | \
     glcheck random SEED [--lights N] [--vertices N] [--save SCENE.json] [-o OUT.json] [--driver D] | \
     glcheck campaign [--scenes N] [--seed S] [--vertices N] [--drivers llvmpipe,softpipe] | \
-    glcheck bench [--n N] [--repeat R] [--driver D]";
+    glcheck bench [--n N] [--repeat R] [--driver D] | \
+    glcheck shader VERTEX.glsl [--mapping MAP.json] [--scenes N] [--seed S] [--vertices N] [--driver D] | \
+    glcheck shader VERTEX.glsl [--mapping MAP.json] scene SCENE.json|random SEED [-o OUT.json] [--driver D]";
 
 /// Parsed `--flag value` options and positional arguments.
 pub struct Args {
@@ -103,7 +107,7 @@ pub fn select_driver(driver: Option<&str>) -> Result<(), String> {
     Ok(())
 }
 
-fn read_scene(path: &str) -> Result<Scene, String> {
+pub fn read_scene(path: &str) -> Result<Scene, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     Scene::from_json(&text).map_err(|e| format!("{path}: {e}"))
 }
@@ -185,6 +189,7 @@ fn run(args: Args) -> Result<bool, String> {
         Some("campaign") => campaign::main(&args),
         Some("campaign-driver") => campaign::driver_main(&args),
         Some("bench") => bench::main(&args),
+        Some("shader") => shader::main(&args),
         Some("help") | None => {
             println!("{USAGE}");
             Ok(true)

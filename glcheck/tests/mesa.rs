@@ -5,17 +5,12 @@
 //!
 //! Without libOSMesa the test installs it (`install-osmesa.sh`, the same script CI runs); if
 //! that fails too, it fails with a banner, unless `GL_LIGHTING_ALLOW_NO_OSMESA=1` says that
-//! a machine without Mesa is expected.
+//! a machine without Mesa is expected. Every glcheck it runs gets `lsan.supp` (Mesa's own
+//! leaks at exit), so that the test also passes under AddressSanitizer.
 
-use std::io::Write;
-use std::process::{Command, Output};
-use std::sync::OnceLock;
+mod common;
 
-/// Writes to the real stderr: the test harness captures `eprintln!` of passing tests, and
-/// this must be seen even when the test passes.
-fn shout(text: &str) {
-    let _ = std::io::stderr().write_all(text.as_bytes());
-}
+use common::{allow_no_osmesa, glcheck, shout};
 
 /// Seeds 1..=100, 64 vertices each: every class shows on both drivers.
 const SCENES: &str = "100";
@@ -30,41 +25,6 @@ fn expected(driver: &str) -> &'static str {
             "back-color-material,point-at-eye,point-at-light,secondary-alpha,shininess-0-exponent-n.VP,zero-to-the-zero-specular"
         }
     }
-}
-
-/// Runs glcheck with `args` on `driver`. When OSMesa is missing, installs it once with the
-/// project's own script (`install-osmesa.sh`: apt, sudo when not root) and runs it again,
-/// unless `GL_LIGHTING_ALLOW_NO_OSMESA=1` says a machine without Mesa is expected.
-fn glcheck(args: &[&str], driver: &str) -> Output {
-    let attempt = || {
-        Command::new(env!("CARGO_BIN_EXE_gl-lighting-glcheck"))
-            .args(args)
-            .env("GALLIUM_DRIVER", driver)
-            .env("LP_NUM_THREADS", "0")
-            .output()
-            .expect("glcheck runs")
-    };
-    let out = attempt();
-    if !missing_osmesa(&out) || allow_no_osmesa() {
-        return out;
-    }
-    static INSTALLED: OnceLock<bool> = OnceLock::new();
-    let installed = *INSTALLED.get_or_init(|| {
-        shout("\n!!! OSMesa is missing: installing libosmesa6 (glcheck/install-osmesa.sh)\n");
-        Command::new("bash")
-            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/install-osmesa.sh"))
-            .status()
-            .is_ok_and(|s| s.success())
-    });
-    if installed { attempt() } else { out }
-}
-
-fn missing_osmesa(out: &Output) -> bool {
-    String::from_utf8_lossy(&out.stderr).contains("cannot load OSMesa")
-}
-
-fn allow_no_osmesa() -> bool {
-    std::env::var("GL_LIGHTING_ALLOW_NO_OSMESA").as_deref() == Ok("1")
 }
 
 fn run(driver: &str) -> Option<String> {

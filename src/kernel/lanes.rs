@@ -8,9 +8,7 @@
 //! halves with exactly the `f32x8` instruction, so a point gets bit-for-bit the same color
 //! whether it was shaded in a group or alone.
 
-use crate::drivers::Vertex;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
-use glam::Vec4;
 use wide::{f32x8, i32x8, u32x8};
 
 /// The operations the kernel needs from a vector of f32 lanes. Comparisons return masks
@@ -56,27 +54,54 @@ pub(crate) trait Lanes:
     /// Batch `k` of the value.
     fn batch(self, k: usize) -> f32x8;
 
-    // The drivers' moves between the built-in layouts and lanes. They are here, and not
-    // in the layouts' trait impls, because `wide` picks its instructions when the crate is
-    // compiled: its shuffles are SSE2 in a default build even inside a backend's
-    // `#[target_feature]` entry point, while a backend's own code uses its instructions.
-    // They take and give `Self`, not batches of `f32x8`: in a default build a batch is two
-    // SSE halves, and the round trip through them costs shuffles that, with one light,
-    // are the loop's bottleneck. Each moves bits only (the RGBA8 pack computes exactly
-    // what `wide` computes), so a point's colors do not depend on the path.
+    // The drivers' moves between memory and lanes. They are here, and not in the drivers,
+    // because `wide` picks its instructions when the crate is compiled: its shuffles are
+    // SSE2 in a default build even inside a backend's `#[target_feature]` entry point,
+    // while a backend's own code uses its instructions. They take and give `Self`, not
+    // batches of `f32x8`: in a default build a batch is two SSE halves, and the round trip
+    // through them costs shuffles that, with one light, are the loop's bottleneck. Each
+    // moves bits only (the RGBA8 pack computes exactly what `wide` computes), so a point's
+    // colors do not depend on the layout it came in or went out through. They take raw
+    // pointers because a C caller's input and output streams may share one interleaved
+    // array: no reference is ever formed over memory another stream writes.
 
-    /// `8 * BATCHES` vertices as their components (px, py, pz, nx, ny, nz), lane i from
-    /// `v[i]`. Panics unless `v` has exactly `8 * BATCHES` vertices.
-    fn load_vertices(v: &[Vertex]) -> [Self; 6];
+    /// Lane i (of `8 * BATCHES`) from the four floats at `ptr + i * stride`, unaligned, as
+    /// (x, y, z, w). A 3-vector stream reads its fourth float and ignores it.
+    ///
+    /// # Safety
+    ///
+    /// For every lane i, the 16 bytes at `ptr + i * stride` are readable.
+    unsafe fn load4(ptr: *const u8, stride: usize) -> [Self; 4];
 
-    /// Lane i of the color `c` (r, g, b, a) as `out[i]`. Panics unless `out` has exactly
-    /// `8 * BATCHES` elements.
-    fn store_vec4s(c: [Self; 4], out: &mut [Vec4]);
+    /// `8 * BATCHES` consecutive floats from `ptr`, unaligned.
+    ///
+    /// # Safety
+    ///
+    /// The `8 * BATCHES` floats at `ptr` are readable.
+    unsafe fn load_planar(ptr: *const f32) -> Self;
 
-    /// Lane i of the color `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
-    /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
-    /// Panics unless `out` has exactly `8 * BATCHES` elements.
-    fn store_rgba8(c: [Self; 4], out: &mut [[u8; 4]]);
+    /// Lane i of the color `c` (r, g, b, a) as the four floats at `ptr + i * stride`.
+    ///
+    /// # Safety
+    ///
+    /// For every lane i, the 16 bytes at `ptr + i * stride` are writable.
+    unsafe fn store4(c: [Self; 4], ptr: *mut u8, stride: usize);
+
+    /// The lanes as `8 * BATCHES` consecutive floats at `ptr`, unaligned.
+    ///
+    /// # Safety
+    ///
+    /// The `8 * BATCHES` floats at `ptr` are writable.
+    unsafe fn store_planar(self, ptr: *mut f32);
+
+    /// Lane i of the color `c` as the RGBA8 bytes at `ptr + i * stride`: each channel
+    /// clamped to [0, 1], then `trunc(c * 255 + 0.5)` (one rounding where the build has
+    /// FMA, as `wide` does).
+    ///
+    /// # Safety
+    ///
+    /// For every lane i, the 4 bytes at `ptr + i * stride` are writable.
+    unsafe fn store_rgba8(c: [Self; 4], ptr: *mut u8, stride: usize);
 }
 
 /// 2²³ as bits: OR-ing an integer k < 2²³ into its mantissa gives the float 2²³ + k.
@@ -165,35 +190,50 @@ impl Lanes for f32x8 {
     fn batch(self, _k: usize) -> f32x8 {
         self
     }
-    /// Eight vertices as the components (px, py, pz, nx, ny, nz), lane i from `v[i]`.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn load_vertices(v: &[Vertex]) -> [f32x8; 6] {
-        let v: &[Vertex; 8] = v.try_into().expect("8 vertices");
-        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
-        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(v.map(|v| {
-            let (p, n) = (v.position, v.normal);
-            f32x8::from([p[0], p[1], p[2], n[0], n[1], n[2], 0.0, 0.0])
-        }));
-        [px, py, pz, nx, ny, nz]
+    unsafe fn load4(ptr: *const u8, stride: usize) -> [f32x8; 4] {
+        // SAFETY: the caller's guarantee: 16 readable bytes at each `ptr + i * stride`;
+        // any bits are a valid f32, and the read is unaligned.
+        let rows: [[f32; 4]; 8] = core::array::from_fn(|i| unsafe {
+            ptr.add(i * stride).cast::<[f32; 4]>().read_unaligned()
+        });
+        [
+            f32x8::from(rows.map(|r| r[0])),
+            f32x8::from(rows.map(|r| r[1])),
+            f32x8::from(rows.map(|r| r[2])),
+            f32x8::from(rows.map(|r| r[3])),
+        ]
     }
 
-    /// Lane i of `c` as `out[i]`.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_vec4s([r, g, b, a]: [f32x8; 4], out: &mut [Vec4]) {
-        assert_eq!(out.len(), 8, "8 colors");
+    unsafe fn load_planar(ptr: *const f32) -> f32x8 {
+        // SAFETY: the caller's guarantee: 8 readable floats at `ptr`.
+        f32x8::from(unsafe { ptr.cast::<[f32; 8]>().read_unaligned() })
+    }
+
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store4([r, g, b, a]: [f32x8; 4], ptr: *mut u8, stride: usize) {
         // The upper half of each transposed row is a copy that is never read.
         let rows = f32x8::transpose([r, g, b, a, r, g, b, a]);
-        for (out, row) in out.iter_mut().zip(rows) {
+        for (i, row) in rows.iter().enumerate() {
             let row = row.as_array();
-            *out = Vec4::new(row[0], row[1], row[2], row[3]);
+            // SAFETY: the caller's guarantee: 16 writable bytes at `ptr + i * stride`.
+            unsafe {
+                ptr.add(i * stride)
+                    .cast::<[f32; 4]>()
+                    .write_unaligned([row[0], row[1], row[2], row[3]]);
+            }
         }
     }
 
-    /// Lane i of `c` as RGBA8 in `out[i]`: each channel clamped to [0, 1], then
-    /// `trunc(c * 255 + 0.5)` (one rounding where the build has FMA, as `wide` does).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_rgba8([r, g, b, a]: [f32x8; 4], out: &mut [[u8; 4]]) {
-        assert_eq!(out.len(), 8, "8 colors");
+    unsafe fn store_planar(self, ptr: *mut f32) {
+        // SAFETY: the caller's guarantee: 8 writable floats at `ptr`.
+        unsafe { ptr.cast::<[f32; 8]>().write_unaligned(self.to_array()) }
+    }
+
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_rgba8([r, g, b, a]: [f32x8; 4], ptr: *mut u8, stride: usize) {
         let unorm8 = |v: f32x8| {
             v.fast_max(f32x8::ZERO)
                 .fast_min(f32x8::ONE)
@@ -203,8 +243,13 @@ impl Lanes for f32x8 {
         // Each channel is in [0, 255] by the clamp, so the shifts and ors build the
         // little-endian RGBA word of every point at once.
         let packed: i32x8 = unorm8(r) | (unorm8(g) << 8) | (unorm8(b) << 16) | (unorm8(a) << 24);
-        for (out, word) in out.iter_mut().zip(packed.to_array()) {
-            *out = (word as u32).to_le_bytes();
+        for (i, word) in packed.to_array().into_iter().enumerate() {
+            // SAFETY: the caller's guarantee: 4 writable bytes at `ptr + i * stride`.
+            unsafe {
+                ptr.add(i * stride)
+                    .cast::<[u8; 4]>()
+                    .write_unaligned((word as u32).to_le_bytes());
+            }
         }
     }
 }
@@ -291,32 +336,53 @@ impl<L: Lanes> Lanes for Pair<L> {
             self.1.batch(k - L::BATCHES)
         }
     }
+    // The second half of a pair is the lanes from `8 * L::BATCHES` on. Written out: a
+    // closure does not inherit the backend's target features.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
-        let (low, high) = v.split_at(8 * L::BATCHES);
-        let (low, high) = (L::load_vertices(low), L::load_vertices(high));
-        // Written out: a closure does not inherit the backend's target features.
-        let [a, b, c, d, e, f] = low;
-        let [g, h, i, j, k, l] = high;
-        [
-            Pair(a, g),
-            Pair(b, h),
-            Pair(c, i),
-            Pair(d, j),
-            Pair(e, k),
-            Pair(f, l),
-        ]
+    unsafe fn load4(ptr: *const u8, stride: usize) -> [Self; 4] {
+        // SAFETY: the caller's guarantee covers lanes 0 .. 16 * L::BATCHES, which are the
+        // halves' lanes 0 .. 8 * L::BATCHES from `ptr` and from `high`.
+        let ([a, b, c, d], [e, f, g, h]) = unsafe {
+            let high = ptr.add(8 * L::BATCHES * stride);
+            (L::load4(ptr, stride), L::load4(high, stride))
+        };
+        [Pair(a, e), Pair(b, f), Pair(c, g), Pair(d, h)]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
-        let (low, high) = out.split_at_mut(8 * L::BATCHES);
-        L::store_vec4s([r.0, g.0, b.0, a.0], low);
-        L::store_vec4s([r.1, g.1, b.1, a.1], high);
+    unsafe fn load_planar(ptr: *const f32) -> Self {
+        // SAFETY: the caller's guarantee covers both halves' floats.
+        unsafe { Pair(L::load_planar(ptr), L::load_planar(ptr.add(8 * L::BATCHES))) }
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
-        let (low, high) = out.split_at_mut(8 * L::BATCHES);
-        L::store_rgba8([r.0, g.0, b.0, a.0], low);
-        L::store_rgba8([r.1, g.1, b.1, a.1], high);
+    unsafe fn store4([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
+        // SAFETY: the caller's guarantee covers both halves' lanes (see `load4`).
+        unsafe {
+            L::store4([r.0, g.0, b.0, a.0], ptr, stride);
+            L::store4(
+                [r.1, g.1, b.1, a.1],
+                ptr.add(8 * L::BATCHES * stride),
+                stride,
+            );
+        }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_planar(self, ptr: *mut f32) {
+        // SAFETY: the caller's guarantee covers both halves' floats.
+        unsafe {
+            self.0.store_planar(ptr);
+            self.1.store_planar(ptr.add(8 * L::BATCHES));
+        }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_rgba8([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
+        // SAFETY: the caller's guarantee covers both halves' lanes (see `load4`).
+        unsafe {
+            L::store_rgba8([r.0, g.0, b.0, a.0], ptr, stride);
+            L::store_rgba8(
+                [r.1, g.1, b.1, a.1],
+                ptr.add(8 * L::BATCHES * stride),
+                stride,
+            );
+        }
     }
 }

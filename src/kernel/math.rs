@@ -152,6 +152,32 @@ pub(crate) fn flush_floor(s: f32) -> f32 {
     floor.max(f32::from_bits(1))
 }
 
+/// [`flush_floor`]`(n)` for n = 1 ..= 128, as f32 bits: a whole exponent's floor without
+/// `flush_floor`'s `exp2` (the test `integer_flush_floors_are_flush_floor` checks every one).
+const INTEGER_FLUSH_FLOORS: [u32; 128] = [
+    0x20000000, 0x2fb504f3, 0x35000000, 0x379837f0, 0x3928e5a2, 0x3a3504f3, 0x3b000000, 0x3b8b95c1,
+    0x3c000000, 0x3c4fefc5, 0x3c9aa2ac, 0x3cd744fc, 0x3d0e676e, 0x3d3504f3, 0x3d5edc66, 0x3d85aac3,
+    0x3d9cf1fc, 0x3db504f3, 0x3dcdac5b, 0x3de6b859, 0x3e000000, 0x3e0cb054, 0x3e195ea3, 0x3e25fed6,
+    0x3e3286f5, 0x3e3eeedc, 0x3e4b2ff5, 0x3e5744fc, 0x3e6329d0, 0x3e6edb40, 0x3e7a56e7, 0x3e82cd86,
+    0x3e885344, 0x3e8dbc53, 0x3e93088c, 0x3e9837f0, 0x3e9d4aa2, 0x3ea240e1, 0x3ea71b01, 0x3eabd96a,
+    0x3eb07c90, 0x3eb504f3, 0x3eb9731c, 0x3ebdc799, 0x3ec20300, 0x3ec625e5, 0x3eca30e0, 0x3ece248c,
+    0x3ed2017f, 0x3ed5c852, 0x3ed9799a, 0x3edd15ec, 0x3ee09dd9, 0x3ee411f0, 0x3ee772bc, 0x3eeac0c6,
+    0x3eedfc95, 0x3ef126a9, 0x3ef43f81, 0x3ef7479a, 0x3efa3f6a, 0x3efd2766, 0x3f000000, 0x3f0164d1,
+    0x3f02c25e, 0x3f0418d8, 0x3f056873, 0x3f06b15e, 0x3f07f3c8, 0x3f092fdf, 0x3f0a65cf, 0x3f0b95c1,
+    0x3f0cbfe1, 0x3f0de455, 0x3f0f0343, 0x3f101cd3, 0x3f113127, 0x3f124062, 0x3f134aa8, 0x3f145018,
+    0x3f1550d2, 0x3f164cf6, 0x3f1744a1, 0x3f1837f0, 0x3f1926ff, 0x3f1a11e9, 0x3f1af8c9, 0x3f1bdbb7,
+    0x3f1cbacd, 0x3f1d9623, 0x3f1e6dd0, 0x3f1f41ea, 0x3f201287, 0x3f20dfbd, 0x3f21a99f, 0x3f227043,
+    0x3f2333ba, 0x3f23f418, 0x3f24b16f, 0x3f256bd1, 0x3f26234f, 0x3f26d7f9, 0x3f2789e0, 0x3f283913,
+    0x3f28e5a2, 0x3f298f9c, 0x3f2a370e, 0x3f2adc08, 0x3f2b7e96, 0x3f2c1ec6, 0x3f2cbca4, 0x3f2d583e,
+    0x3f2df1a0, 0x3f2e88d4, 0x3f2f1de8, 0x3f2fb0e5, 0x3f3041d8, 0x3f30d0ca, 0x3f315dc6, 0x3f31e8d7,
+    0x3f327205, 0x3f32f95a, 0x3f337ee1, 0x3f3402a1, 0x3f3484a4, 0x3f3504f3, 0x3f358395, 0x3f360093,
+];
+
+/// [`flush_floor`]`(n as f32)` for a whole exponent n in 1 ..= 128, from the table.
+fn integer_flush_floor(n: u32) -> f32 {
+    f32::from_bits(INTEGER_FLUSH_FLOORS[n as usize - 1])
+}
+
 /// A uniform exponent (shininess or spot exponent), classified once when the state is
 /// prepared so the kernel runs the cheapest exact-enough power for it.
 ///
@@ -182,12 +208,15 @@ pub(crate) enum Exponent {
 impl Exponent {
     /// Classifies `s` (in [0, 128], as validation guarantees).
     pub(crate) fn new(s: f32) -> Self {
+        // In [0, 128], `s as u32` is exact for a whole s and `n as f32 == s` tests what
+        // `s.fract() == 0.0` does, without `fract`'s library call (`truncf` without SSE4.1).
+        let n = s as u32;
         if s == 0.0 {
             Exponent::Zero
-        } else if s.fract() == 0.0 && s <= 128.0 {
+        } else if n as f32 == s && n <= 128 {
             Exponent::Integer {
-                n: s as u32,
-                floor: flush_floor(s),
+                n,
+                floor: integer_flush_floor(n),
             }
         } else {
             Exponent::General {
@@ -389,6 +418,35 @@ mod tests {
         let exact = f64::from(x).powf(f64::from(s));
         assert!(exact < f64::from(FACTOR_LIMIT) && exact > 1e12);
         assert!(rel(f64::from(lanes(|v| pow(v, s, flush_floor(s)), x)), exact) < 1e-5);
+    }
+
+    /// The table of whole exponents' floors holds exactly what [`flush_floor`] computes.
+    #[test]
+    fn integer_flush_floors_are_flush_floor() {
+        for n in 1..=128u32 {
+            assert_eq!(
+                integer_flush_floor(n).to_bits(),
+                flush_floor(n as f32).to_bits(),
+                "n = {n}"
+            );
+            assert_eq!(
+                Exponent::new(n as f32),
+                Exponent::Integer {
+                    n,
+                    floor: flush_floor(n as f32)
+                }
+            );
+        }
+        for s in [0.5, 1.5, 31.999_998, 32.000_004, 127.5, 127.999_99] {
+            assert_eq!(
+                Exponent::new(s),
+                Exponent::General {
+                    s,
+                    floor: flush_floor(s)
+                },
+                "{s}"
+            );
+        }
     }
 
     /// The flush floor by hand: 2^-63 = (2^-1)^63 = (2^-0.5)^126, so for s = 63 the floor is

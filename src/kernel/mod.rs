@@ -16,14 +16,16 @@
 //! unoptimized builds (`cfg(gl_lighting_unoptimized)`, set by the build script): there every
 //! inlined temporary would get a stack slot of its own, and a driver's frame took over a
 //! MiB with AVX-512 groups; as calls, no driver needs more than 96 KiB (`tests/stack.rs`).
-//! `Prepared::accumulate` also stays a call wherever debug assertions are on (see there).
+//! Only this crate's own optimization level decides: every driver's per-point code is
+//! compiled here, never in a caller's crate, so a caller's debug assertions or opt-level
+//! change nothing of it.
 
 pub(crate) mod backend;
 pub(crate) mod lanes;
 pub(crate) mod math;
 pub(crate) mod prepared;
 
-use crate::batch::{BatchColors, ColorX8, FaceColorsX8, PointBatch, Vec3x8};
+use crate::data::{BatchColors, ColorOutput, ColorX8, FaceColorsX8, PointBatch, Vec3Lanes};
 use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
@@ -31,24 +33,39 @@ use lanes::Lanes;
 use prepared::{Attenuation, LightGeometry, Prepared, PreparedFace, PreparedLight};
 use wide::f32x8;
 
-/// A 3-vector (or an RGB color) in lanes of `L`.
-#[derive(Clone, Copy)]
-pub(crate) struct V3<L> {
-    pub x: L,
-    pub y: L,
-    pub z: L,
+/// The kernel's 3-vectors (and RGB colors): the public [`Vec3Lanes`](crate::Vec3Lanes)
+/// on a backend's lane type.
+pub(crate) type V3<L> = Vec3Lanes<L>;
+
+/// `v` in every lane.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+pub(crate) fn splat3<L: Lanes>(v: Vec3) -> V3<L> {
+    V3 {
+        x: L::splat(v.x),
+        y: L::splat(v.y),
+        z: L::splat(v.z),
+    }
 }
 
-impl<L: Lanes> V3<L> {
-    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn splat(v: Vec3) -> Self {
-        Self {
-            x: L::splat(v.x),
-            y: L::splat(v.y),
-            z: L::splat(v.z),
-        }
-    }
+/// The kernel's vector arithmetic on any lane type. A trait rather than inherent methods:
+/// `Vec3x8` has public inherent methods of the same names, which a generic impl would
+/// duplicate.
+pub(crate) trait VectorOps<L>: Sized {
+    /// Lane-wise dot product, `z·z' + (y·y' + x·x')`, fused.
+    fn dot(self, o: Self) -> L;
+    /// Every component times `s`.
+    fn scale(self, s: L) -> Self;
+    /// Component-wise sum.
+    fn add(self, o: Self) -> Self;
+    /// Component-wise difference.
+    fn sub(self, o: Self) -> Self;
+    /// Every component clamped to [lo, hi].
+    fn clamp(self, lo: f32, hi: f32) -> Self;
+    /// `acc + k * self`, lane-wise fused.
+    fn mul_add_to(self, k: L, acc: Self) -> Self;
+}
 
+impl<L: Lanes> VectorOps<L> for V3<L> {
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn dot(self, o: Self) -> L {
         self.z.mul_add(o.z, self.y.mul_add(o.y, self.x * o.x))
@@ -81,7 +98,6 @@ impl<L: Lanes> V3<L> {
         }
     }
 
-    /// Every component clamped to [lo, hi].
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn clamp(self, lo: f32, hi: f32) -> Self {
         Self {
@@ -91,7 +107,6 @@ impl<L: Lanes> V3<L> {
         }
     }
 
-    /// `acc + k * self`, lane-wise fused.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn mul_add_to(self, k: L, acc: Self) -> Self {
         Self {
@@ -112,27 +127,6 @@ pub(crate) struct Points<L> {
 }
 
 impl<L: Lanes> Points<L> {
-    /// Points from their components (px, py, pz, nx, ny, nz), with the default current
-    /// color, as [`PointBatch::new`] gives them.
-    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn from_components([px, py, pz, nx, ny, nz]: [L; 6]) -> Self {
-        let color = crate::reference::DEFAULT_COLOR;
-        Self {
-            position: V3 {
-                x: px,
-                y: py,
-                z: pz,
-            },
-            normal: V3 {
-                x: nx,
-                y: ny,
-                z: nz,
-            },
-            rgb: V3::splat(color.truncate()),
-            alpha: L::splat(color.w),
-        }
-    }
-
     /// The points of `L::BATCHES` batches (`batches.len()` must be `L::BATCHES`).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn from_batches(batches: &[PointBatch]) -> Self {
@@ -188,10 +182,23 @@ pub(crate) struct GroupColors<L> {
 }
 
 impl<L: Lanes> GroupColors<L> {
-    /// The front color sum (r, g, b, a): what a single-target output stores.
+    /// One output's colors (r, g, b, a); the back face's are zero unless lighting is
+    /// two-sided.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn front_color(&self) -> [L; 4] {
-        let (rgb, a) = self.front.color;
+    pub(crate) fn output(&self, which: ColorOutput) -> [L; 4] {
+        if which.is_back() && !self.two_sided {
+            return [L::splat(0.0); 4];
+        }
+        let face = if which.is_back() {
+            &self.back
+        } else {
+            &self.front
+        };
+        let (rgb, a) = match which {
+            ColorOutput::Primary | ColorOutput::BackPrimary => face.primary,
+            ColorOutput::Secondary | ColorOutput::BackSecondary => face.secondary,
+            _ => face.color,
+        };
         [rgb.x, rgb.y, rgb.z, a]
     }
 
@@ -328,7 +335,7 @@ fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool) -> L {
 
 impl<L: Lanes> Accumulate<L> {
     fn new(separate_specular: bool) -> Self {
-        let zero = V3::splat(Vec3::ZERO);
+        let zero = splat3(Vec3::ZERO);
         Self {
             separate_specular,
             primary: [zero; 2],
@@ -440,28 +447,11 @@ impl<L: Lanes> Sink<L> for Record {
 /// A vector with an infinite component gives NaN (∞ · 0), not zero: callers whose vector
 /// can overflow mask the result (see `geometry`).
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
+pub(crate) fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     let len2 = v.dot(v);
     let normal = len2.simd_ge(L::splat(f32::MIN_POSITIVE)) & len2.simd_le(L::splat(f32::MAX));
     let inv = math::rsqrt(len2) & normal;
     (v.scale(inv), len2, inv)
-}
-
-/// [`normalize_or_zero`] on a public lane vector, for the front end's eye-space normal
-/// output: the portable backend's `GL_NORMALIZE` bit for bit (the AVX-512 backend's
-/// 14-bit estimate may differ from it in the last bit).
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-pub(crate) fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
-    let (n, _, _) = normalize_or_zero(V3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    });
-    Vec3x8 {
-        x: n.x,
-        y: n.y,
-        z: n.z,
-    }
 }
 
 /// What a light's position makes of a point: VP, attenuation, spot factor and the halfway
@@ -488,13 +478,13 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
             spot,
             spot_cone_margin,
         } => {
-            let vp_lanes = V3::splat(*vp);
+            let vp_lanes = splat3(*vp);
             let (h, h_scale, half_length) = match toward_eye {
                 Some(e) => {
                     let (h, len2, inv) = halfway(vp_lanes, e);
                     (h, Some(inv), len2.sqrt())
                 }
-                None => (V3::splat(*h_infinite), None, L::splat(*half_length)),
+                None => (splat3(*h_infinite), None, L::splat(*half_length)),
             };
             Geometry {
                 vp: vp_lanes,
@@ -511,7 +501,7 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
             attenuation,
             cone,
         } => {
-            let to_light = V3::splat(*position).sub(v);
+            let to_light = splat3(*position).sub(v);
             let (vp, len2, inv) = normalize_or_zero(to_light);
             let max = L::splat(f32::MAX);
             // P - V overflows to infinity for far-apart finite points (or a light whose
@@ -550,7 +540,7 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
                     // exact (a point on the axis of a 0° cone, t = 0 at 90°), which the
                     // rsqrt estimate in t would miss by an ulp. A point at the light (VP = 0)
                     // takes the reference's t = 0.
-                    let u = -to_light.dot(V3::splat(cone.direction));
+                    let u = -to_light.dot(splat3(cone.direction));
                     let t = u * inv;
                     let cos = L::splat(cone.cos_cutoff);
                     let cos_d = cos * len2.sqrt();
@@ -561,7 +551,7 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
                     (power & inside, margin)
                 }
             };
-            let (h, hlen2, inv) = halfway(vp, toward_eye.unwrap_or(V3::splat(Vec3::Z)));
+            let (h, hlen2, inv) = halfway(vp, toward_eye.unwrap_or(splat3(Vec3::Z)));
             Geometry {
                 vp,
                 attenuation,
@@ -627,7 +617,7 @@ fn product<L: Lanes, const COLOR_MATERIAL: bool>(
             z: rgb.z * L::splat(c.z),
         })
     } else {
-        V3::splat(light.products[f][k])
+        splat3(light.products[f][k])
     }
 }
 
@@ -636,12 +626,12 @@ fn product<L: Lanes, const COLOR_MATERIAL: bool>(
 fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
     let material_alpha = L::splat(face.material.diffuse.w);
     match face.tracks {
-        None | Some(ColorMaterialMode::Specular) => (V3::splat(face.base), material_alpha),
+        None | Some(ColorMaterialMode::Specular) => (splat3(face.base), material_alpha),
         Some(ColorMaterialMode::Emission) => {
-            (rgb.add(V3::splat(face.ambient_times_scene)), material_alpha)
+            (rgb.add(splat3(face.ambient_times_scene)), material_alpha)
         }
         Some(ColorMaterialMode::Ambient) => (emission_plus(face, rgb), material_alpha),
-        Some(ColorMaterialMode::Diffuse) => (V3::splat(face.base), alpha),
+        Some(ColorMaterialMode::Diffuse) => (splat3(face.base), alpha),
         Some(ColorMaterialMode::AmbientAndDiffuse) => (emission_plus(face, rgb), alpha),
     }
 }
@@ -649,7 +639,7 @@ fn base<L: Lanes>(face: &PreparedFace, rgb: V3<L>, alpha: L) -> (V3<L>, L) {
 /// emission + rgb · scene ambient, with the reference's rounding (product, then sum).
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn emission_plus<L: Lanes>(face: &PreparedFace, rgb: V3<L>) -> V3<L> {
-    V3::splat(face.emission).add(saturate_product(V3 {
+    splat3(face.emission).add(saturate_product(V3 {
         x: rgb.x * L::splat(face.scene_ambient.x),
         y: rgb.y * L::splat(face.scene_ambient.y),
         z: rgb.z * L::splat(face.scene_ambient.z),
@@ -678,7 +668,7 @@ impl Prepared {
             sink.base(f, rgb, alpha);
         }
         let toward_eye = if self.local_viewer {
-            Some(normalize_or_zero(V3::splat(Vec3::ZERO).sub(v)).0)
+            Some(normalize_or_zero(splat3(Vec3::ZERO).sub(v)).0)
         } else {
             None
         };
@@ -732,17 +722,8 @@ impl Prepared {
         }
     }
 
-    /// The accumulated colors of one group of points, all faces.
-    ///
-    /// Optimized builds inline it into each driver (so unread colors are never stored). In
-    /// debug builds it stays a call: unoptimized code gives every inlined temporary its own
-    /// stack slot, and the four variants `shade_group` dispatches to, inlined into one frame,
-    /// took over 2 MiB with AVX-512's four-batch groups, overflowing rayon's worker stacks.
-    /// That includes generic drivers instantiated by an unoptimized crate (a doctest, or
-    /// a user's debug build) over this crate built optimized, which `gl_lighting_unoptimized`
-    /// cannot see; `debug_assertions` (on in dev and test profiles) covers those.
-    #[cfg_attr(debug_assertions, inline)]
-    #[cfg_attr(not(debug_assertions), inline(always))]
+    /// The accumulated colors of one group of points, all faces. Inlined into the driver
+    /// pass, so unread colors are never stored.
     fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
         p: &Points<L>,

@@ -14,13 +14,13 @@ use super::math::Exponent;
 use crate::reference::{
     FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product,
 };
-use crate::state::{ColorMaterialMode, LightingState, Material};
+use crate::state::{ColorMaterialMode, Light, LightingState, Material};
 use glam::{Vec3, Vec4Swizzles};
 
 /// A lighting state prepared for the kernel (the state must be valid).
 #[derive(Clone, Debug)]
 pub(crate) struct Prepared {
-    pub lights: Vec<PreparedLight>,
+    pub lights: PreparedLights,
     /// The front face, then the back face (a copy of the front without two-sided lighting).
     pub faces: [PreparedFace; 2],
     pub two_sided: bool,
@@ -31,6 +31,52 @@ pub(crate) struct Prepared {
     pub clamp_vertex_color: bool,
     pub normalize: bool,
 }
+
+/// How many prepared lights a [`Prepared`] holds inline: OpenGL's minimum `GL_MAX_LIGHTS`.
+const INLINE_LIGHTS: usize = 8;
+
+/// The prepared lights, in the state's order, read as a slice: up to [`INLINE_LIGHTS`] of
+/// them inline, so that preparing such a state allocates nothing for them (an allocation
+/// of eight prepared lights, 1.4 KB, is too large for the allocator's fast path); more in
+/// a `Vec`.
+#[derive(Clone)]
+pub(crate) enum PreparedLights {
+    Inline {
+        len: usize,
+        lights: [PreparedLight; INLINE_LIGHTS],
+    },
+    Heap(Vec<PreparedLight>),
+}
+
+impl core::ops::Deref for PreparedLights {
+    type Target = [PreparedLight];
+
+    fn deref(&self) -> &[PreparedLight] {
+        match self {
+            PreparedLights::Inline { len, lights } => &lights[..*len],
+            PreparedLights::Heap(lights) => lights,
+        }
+    }
+}
+
+impl core::fmt::Debug for PreparedLights {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+/// What fills the unused inline slots (never read).
+const UNUSED_LIGHT: PreparedLight = PreparedLight {
+    geometry: LightGeometry::Directional {
+        vp: Vec3::ZERO,
+        h_infinite: Vec3::ZERO,
+        half_length: 0.0,
+        spot: 0.0,
+        spot_cone_margin: 0.0,
+    },
+    color: [Vec3::ZERO; 3],
+    products: [[Vec3::ZERO; 3]; 2],
+};
 
 #[derive(Clone, Debug)]
 pub(crate) struct PreparedFace {
@@ -157,73 +203,19 @@ impl Prepared {
         };
         let front = face(0);
         let faces = [front.clone(), if two_side { face(1) } else { front }];
-        let lights = state
-            .lights
-            .iter()
-            .map(|l| {
-                let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
-                let product = |m: &Material| {
-                    [
-                        saturate_product(m.ambient.xyz() * color[0]),
-                        saturate_product(m.diffuse.xyz() * color[1]),
-                        saturate_product(m.specular.xyz() * color[2]),
-                    ]
-                };
-                let cone = l.is_spot().then(|| Cone {
-                    direction: normalize_or_zero(l.spot_direction),
-                    cos_cutoff: cos_cutoff(l.spot_cutoff),
-                    exponent: Exponent::new(l.spot_exponent),
-                    exponent_value: l.spot_exponent,
-                });
-                let geometry = if l.is_directional() {
-                    let vp = normalize_or_zero(l.position.xyz());
-                    let h = vp + Vec3::Z;
-                    let (spot, spot_cone_margin) = match cone {
-                        None => (1.0, f32::INFINITY),
-                        Some(c) => {
-                            let t = (-vp).dot(c.direction);
-                            let margin = t - c.cos_cutoff;
-                            let spot = if margin >= 0.0 {
-                                flushed(t.max(0.0).powf(c.exponent_value))
-                            } else {
-                                0.0
-                            };
-                            (spot, margin)
-                        }
-                    };
-                    LightGeometry::Directional {
-                        vp,
-                        h_infinite: normalize_or_zero(h),
-                        half_length: h.length(),
-                        spot,
-                        spot_cone_margin,
-                    }
-                } else {
-                    let attenuation =
-                        if l.linear_attenuation == 0.0 && l.quadratic_attenuation == 0.0 {
-                            Attenuation::Constant(flushed(
-                                1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT),
-                            ))
-                        } else {
-                            Attenuation::Distance {
-                                k0: l.constant_attenuation,
-                                k1: l.linear_attenuation,
-                                k2: l.quadratic_attenuation,
-                            }
-                        };
-                    LightGeometry::Positional {
-                        position: l.position.xyz() / l.position.w,
-                        attenuation,
-                        cone,
-                    }
-                };
-                PreparedLight {
-                    geometry,
-                    color,
-                    products: [product(&faces[0].material), product(&faces[1].material)],
-                }
-            })
-            .collect();
+        let prepare = |l: &Light| prepare_light(l, &faces);
+        let lights = if state.lights.len() <= INLINE_LIGHTS {
+            let mut lights = [UNUSED_LIGHT; INLINE_LIGHTS];
+            for (slot, l) in lights.iter_mut().zip(&state.lights) {
+                *slot = prepare(l);
+            }
+            PreparedLights::Inline {
+                len: state.lights.len(),
+                lights,
+            }
+        } else {
+            PreparedLights::Heap(state.lights.iter().map(prepare).collect())
+        };
         Self {
             color_material: state.color_material.is_some(),
             lights,
@@ -237,8 +229,123 @@ impl Prepared {
     }
 }
 
+/// One light of a valid state, prepared for `faces` (the front face, then the back face).
+fn prepare_light(l: &Light, faces: &[PreparedFace; 2]) -> PreparedLight {
+    let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
+    let product = |m: &Material| {
+        [
+            saturate_product(m.ambient.xyz() * color[0]),
+            saturate_product(m.diffuse.xyz() * color[1]),
+            saturate_product(m.specular.xyz() * color[2]),
+        ]
+    };
+    let cone = l.is_spot().then(|| Cone {
+        direction: normalize_or_zero(l.spot_direction),
+        cos_cutoff: cone_cos_cutoff(l.spot_cutoff),
+        exponent: Exponent::new(l.spot_exponent),
+        exponent_value: l.spot_exponent,
+    });
+    let geometry = if l.is_directional() {
+        let vp = normalize_or_zero(l.position.xyz());
+        let h = vp + Vec3::Z;
+        let (spot, spot_cone_margin) = match cone {
+            None => (1.0, f32::INFINITY),
+            Some(c) => {
+                let t = (-vp).dot(c.direction);
+                let margin = t - c.cos_cutoff;
+                let spot = if margin >= 0.0 {
+                    flushed(t.max(0.0).powf(c.exponent_value))
+                } else {
+                    0.0
+                };
+                (spot, margin)
+            }
+        };
+        LightGeometry::Directional {
+            vp,
+            h_infinite: normalize_or_zero(h),
+            half_length: h.length(),
+            spot,
+            spot_cone_margin,
+        }
+    } else {
+        let attenuation = if l.linear_attenuation == 0.0 && l.quadratic_attenuation == 0.0 {
+            Attenuation::Constant(flushed(
+                1.0 / l.constant_attenuation.max(1.0 / FACTOR_LIMIT),
+            ))
+        } else {
+            Attenuation::Distance {
+                k0: l.constant_attenuation,
+                k1: l.linear_attenuation,
+                k2: l.quadratic_attenuation,
+            }
+        };
+        LightGeometry::Positional {
+            position: l.position.xyz() / l.position.w,
+            attenuation,
+            cone,
+        }
+    };
+    PreparedLight {
+        geometry,
+        color,
+        products: [product(&faces[0].material), product(&faces[1].material)],
+    }
+}
+
 /// A factor below [`FLUSH_LIMIT`] taken as 0, as the kernel takes the factors it computes
 /// per point.
 fn flushed(x: f32) -> f32 {
     if x < FLUSH_LIMIT { 0.0 } else { x }
+}
+
+/// [`cos_cutoff`]`(d)` for the whole cutoffs d = 0 ..= 90 degrees, as f32 bits (the test
+/// `whole_degree_cosines_are_cos_cutoff` checks every one).
+const WHOLE_DEGREE_COSINES: [u32; 91] = [
+    0x3f800000, 0x3f7ff605, 0x3f7fd814, 0x3f7fa62f, 0x3f7f605c, 0x3f7f069e, 0x3f7e98fd, 0x3f7e1781,
+    0x3f7d8235, 0x3f7cd925, 0x3f7c1c5c, 0x3f7b4beb, 0x3f7a67e2, 0x3f797051, 0x3f78654d, 0x3f7746ea,
+    0x3f76153f, 0x3f74d063, 0x3f737871, 0x3f720d81, 0x3f708fb2, 0x3f6eff20, 0x3f6d5bec, 0x3f6ba635,
+    0x3f69de1d, 0x3f6803ca, 0x3f66175e, 0x3f641901, 0x3f6208da, 0x3f5fe714, 0x3f5db3d7, 0x3f5b6f51,
+    0x3f5919ae, 0x3f56b31d, 0x3f543bce, 0x3f51b3f3, 0x3f4f1bbd, 0x3f4c7360, 0x3f49bb13, 0x3f46f30a,
+    0x3f441b7d, 0x3f4134a6, 0x3f3e3ebd, 0x3f3b39ff, 0x3f3826a7, 0x3f3504f3, 0x3f31d522, 0x3f2e9772,
+    0x3f2b4c25, 0x3f27f37c, 0x3f248dbb, 0x3f211b24, 0x3f1d9bfe, 0x3f1a108d, 0x3f167918, 0x3f12d5e8,
+    0x3f0f2744, 0x3f0b6d77, 0x3f07a8ca, 0x3f03d989, 0x3f000000, 0x3ef838f7, 0x3ef05e94, 0x3ee87171,
+    0x3ee0722f, 0x3ed8616c, 0x3ed03fc9, 0x3ec80de9, 0x3ebfcc6f, 0x3eb77c01, 0x3eaf1d44, 0x3ea6b0df,
+    0x3e9e377a, 0x3e95b1be, 0x3e8d2057, 0x3e8483ee, 0x3e77ba60, 0x3e665992, 0x3e54e6cd, 0x3e43636f,
+    0x3e31d0d4, 0x3e20305b, 0x3e0e8365, 0x3df996a2, 0x3dd61305, 0x3db27eb6, 0x3d8edc7b, 0x3d565e3a,
+    0x3d0ef2c6, 0x3c8ef859, 0x00000000,
+];
+
+/// [`cos_cutoff`] of a spotlight's cutoff (in [0, 90], as validation guarantees): a whole
+/// number of degrees from the table, any other through `cos_cutoff`'s f64 `cos`.
+fn cone_cos_cutoff(degrees: f32) -> f32 {
+    let whole = degrees as u32;
+    match WHOLE_DEGREE_COSINES.get(whole as usize) {
+        Some(&bits) if whole as f32 == degrees => f32::from_bits(bits),
+        _ => cos_cutoff(degrees),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_degree_cosines_are_cos_cutoff() {
+        for d in 0..=90u32 {
+            let degrees = d as f32;
+            assert_eq!(
+                cone_cos_cutoff(degrees).to_bits(),
+                cos_cutoff(degrees).to_bits(),
+                "{d} degrees"
+            );
+        }
+        for degrees in [-0.0, 0.5, 29.999_998, 30.000_002, 44.5, 89.999_99] {
+            assert_eq!(
+                cone_cos_cutoff(degrees).to_bits(),
+                cos_cutoff(degrees).to_bits(),
+                "{degrees} degrees"
+            );
+        }
+    }
 }

@@ -3,10 +3,10 @@
 use super::VerifyError;
 use super::colors::*;
 use super::rules::*;
-use crate::batch::{BatchColors, PointBatch};
-use crate::drivers::{AosPoints, ColorOutput, LANES};
+use crate::data::{BatchColors, ColorOutput, LANES};
+use crate::drivers::PointColumns;
 use crate::state::LightingState;
-use glam::{Vec3, Vec4};
+use glam::Vec4;
 
 /// Every output of lane `lane` of a batch result, in the order of [`ColorOutput::ALL`]
 /// (the form [`compare_point_colors`] takes).
@@ -25,7 +25,7 @@ pub fn compare_point_colors(
     colors: &[[Vec4; 6]],
 ) -> Report {
     let (columns, streams) = columns_and_streams(points, colors);
-    compare_colors(state, &columns.source(), &as_outputs(&streams))
+    compare_colors(state, &columns.points(), &as_outputs(&streams))
 }
 
 /// [`compare_colors`] for a batch result: lane `i` of every output against `points[i]`, for
@@ -42,7 +42,7 @@ pub fn check_batch(
     colors: &BatchColors,
 ) -> Result<Vec<ColorCheck>, VerifyError> {
     let (columns, streams) = columns_and_streams(points, &batch_lanes(points, colors));
-    check_colors(state, &columns.source(), &as_outputs(&streams))
+    check_colors(state, &columns.points(), &as_outputs(&streams))
 }
 
 /// The colors of the first `points.len()` lanes; more than 8 points keep only 8 entries, so
@@ -53,37 +53,12 @@ fn batch_lanes(points: &[Point], colors: &BatchColors) -> Vec<[Vec4; 6]> {
         .collect()
 }
 
-/// Points as the AoS columns [`check_colors`] reads.
-pub(super) struct Columns {
-    position: Vec<Vec3>,
-    normal: Vec<Vec3>,
-    color: Vec<Vec4>,
-}
-
-impl Columns {
-    pub(super) fn new(points: &[Point]) -> Self {
-        Self {
-            position: points.iter().map(|p| p.position).collect(),
-            normal: points.iter().map(|p| p.normal).collect(),
-            color: points.iter().map(|p| p.color).collect(),
-        }
-    }
-
-    pub(super) fn source(&self) -> AosPoints<'_> {
-        AosPoints {
-            position: &self.position,
-            normal: &self.normal,
-            color: Some(&self.color),
-        }
-    }
-}
-
 /// The points' columns, and per-point colors turned into one stream per output.
 fn columns_and_streams(
     points: &[Point],
     colors: &[[Vec4; 6]],
-) -> (Columns, Vec<(ColorOutput, Vec<Vec4>)>) {
-    let columns = Columns::new(points);
+) -> (PointColumns, Vec<(ColorOutput, Vec<Vec4>)>) {
+    let columns = PointColumns::new(points);
     let streams = ColorOutput::ALL
         .iter()
         .enumerate()
@@ -94,15 +69,4 @@ fn columns_and_streams(
 
 pub(super) fn as_outputs(streams: &[(ColorOutput, Vec<Vec4>)]) -> Vec<(ColorOutput, &[Vec4])> {
     streams.iter().map(|(o, s)| (*o, s.as_slice())).collect()
-}
-
-impl From<[Point; LANES]> for PointBatch {
-    /// Lane `i` is point `i`.
-    fn from(points: [Point; LANES]) -> Self {
-        PointBatch::from_points(
-            points.map(|p| p.position),
-            points.map(|p| p.normal),
-            points.map(|p| p.color),
-        )
-    }
 }

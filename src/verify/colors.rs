@@ -4,7 +4,8 @@
 use super::VerifyError;
 use super::ranges::*;
 use super::rules::*;
-use crate::drivers::{AosPoints, ColorOutput, PointSource};
+use crate::data::ColorOutput;
+use crate::drivers::AosPoints;
 use crate::reference::{self, FaceColors, FaceTerms};
 use crate::state::{Face, LightingState};
 use core::fmt;

@@ -1,9 +1,7 @@
 //! The tolerances, and the vocabulary of a comparison: points, quantities, steps and
 //! verdicts.
 
-use crate::reference;
 use core::fmt;
-use glam::{Vec3, Vec4};
 
 /// The relative tolerance of every term and final color channel: 1e-5.
 pub const RELATIVE_TOLERANCE: f32 = 1e-5;
@@ -55,28 +53,7 @@ pub(super) fn finite_max(a: f32, b: f32) -> f32 {
     }
 }
 
-/// A point to light: eye-space position and normal, and the current color that
-/// `GL_COLOR_MATERIAL` tracks.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Point {
-    /// Eye-space position V.
-    pub position: Vec3,
-    /// Eye-space normal n, as given (before `GL_NORMALIZE`).
-    pub normal: Vec3,
-    /// The current color (OpenGL's initial one is white, [`reference::DEFAULT_COLOR`]).
-    pub color: Vec4,
-}
-
-impl Point {
-    /// A point with OpenGL's initial current color, white.
-    pub fn new(position: Vec3, normal: Vec3) -> Self {
-        Self {
-            position,
-            normal,
-            color: reference::DEFAULT_COLOR,
-        }
-    }
-}
+pub use crate::data::Point;
 
 /// One quantity of [`Terms`](reference::Terms).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,10 +1,11 @@
 //! The scene-file comparison (feature `serde`): another implementation's output file
 //! against a scene file.
 
-use super::batch::{Columns, as_outputs};
+use super::batch::as_outputs;
 use super::colors::*;
 use super::rules::Point;
-use crate::drivers::ColorOutput;
+use crate::data::ColorOutput;
+use crate::drivers::PointColumns;
 use crate::reference;
 use crate::scene::SceneVertex;
 use glam::Vec4;
@@ -19,7 +20,7 @@ pub fn compare_shade_output(
     other: &crate::scene::ShadeOutput,
 ) -> Report {
     let points: Vec<Point> = scene.vertices.iter().map(|&v| v.into()).collect();
-    let columns = Columns::new(&points);
+    let columns = PointColumns::new(&points);
     let streams: Vec<(ColorOutput, Vec<Vec4>)> = other
         .streams()
         .into_iter()
@@ -27,7 +28,7 @@ pub fn compare_shade_output(
         .collect();
     compare_streams(
         &scene.state,
-        &columns.source(),
+        &columns.points(),
         &as_outputs(&streams),
         false,
     )

@@ -2,8 +2,8 @@
 
 use super::ranges::*;
 use super::*;
-use crate::batch::PointBatch;
-use crate::drivers::{AosPoints, ColorOutput, LANES};
+use crate::data::{ColorOutput, LANES, PointBatch};
+use crate::drivers::AosPoints;
 use crate::reference::{self, Terms};
 use crate::state::{Face, Light, LightingState};
 use glam::{Vec3, Vec4};

@@ -13,7 +13,7 @@
 
 use gl_lighting::verify::Point;
 use gl_lighting::{
-    AosPoints, Backend, ColorOutput, LightingState, Outputs, PointBatch, PointSource, Shader,
+    AosPoints, AsSource, Backend, ColorOutput, LightingState, Outputs, PointBatch, Shader,
 };
 use glam::{Vec3, Vec4};
 
@@ -159,7 +159,7 @@ pub fn shaders(state: &LightingState) -> Vec<Shader> {
     Backend::ALL
         .into_iter()
         .filter(|b| b.is_supported())
-        .map(|b| shader.clone().with_backend(b).expect("a supported backend"))
+        .map(|b| shader.with_backend(b).expect("a supported backend"))
         .collect()
 }
 
@@ -171,7 +171,7 @@ pub fn batch(points: &[Point]) -> PointBatch {
 
 /// Shades `source` into all six outputs through `Outputs` (every stream prefilled with
 /// `fill`, to see what was written), one stream per entry of [`ColorOutput::ALL`].
-pub fn shade_all_outputs<P: PointSource + ?Sized>(
+pub fn shade_all_outputs<P: AsSource + ?Sized>(
     shader: &Shader,
     source: &P,
     n: usize,

@@ -14,7 +14,7 @@
 pub mod common;
 
 use self::common::{Columns, same_color, same_colors, shade_all_outputs};
-use gl_lighting::drivers::LANES;
+use gl_lighting::LANES;
 use gl_lighting::reference::{self, Shaded, Terms};
 use gl_lighting::scene::Scene;
 use gl_lighting::verify::{self, Point, lane_colors};
@@ -1332,6 +1332,7 @@ fn check_rejected(
             );
         }
         Ok(()) => panic!("mismatched lengths accepted\n{}", context()),
+        Err(e) => panic!("a length mismatch reported as {e:?}\n{}", context()),
     }
     assert!(out.untouched(), "a failed call wrote output\n{}", context());
 }

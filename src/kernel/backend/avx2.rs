@@ -7,23 +7,22 @@
 //!
 //! # Safety
 //!
-//! The intrinsics below are sound only on a CPU with AVX, AVX2 and FMA. `Avx2` is
-//! crate-private, and the crate runs kernel code on it only inside functions marked
-//! `#[target_feature(enable = "avx2,fma")]` that are entered after
-//! `is_x86_feature_detected!` confirmed both features. Every method is `#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]`
-//! so that it is compiled as part of such a function, where the intrinsics inline to one
-//! instruction each; the `unsafe` blocks below all rely on this invariant.
+//! The intrinsics below are sound only on a CPU with AVX, AVX2 and FMA. `Avx2` can be
+//! named only inside `kernel::backend` (this module is private to it), where the only code
+//! that runs anything on it is `SupportedBackend::run`: a `#[target_feature(enable =
+//! "avx2,fma")]` entry point reached only through a token that `Backend::check` makes after
+//! `is_x86_feature_detected!` confirmed both features (and this module's tests, which
+//! check the same first). Every method is inlined into such a function in optimized
+//! builds; the `unsafe` blocks below all rely on this invariant ("module invariant").
 
-use crate::drivers::Vertex;
 use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
-use glam::Vec4;
 use wide::f32x8;
 
 /// Eight f32 lanes in one `ymm` register.
 #[derive(Clone, Copy)]
-pub(crate) struct Avx2(__m256);
+pub(super) struct Avx2(__m256);
 
 macro_rules! binary_ops {
     ($($tr:ident $m:ident $intrinsic:ident),*) => {$(
@@ -149,114 +148,118 @@ impl Lanes for Avx2 {
         f32x8::from(lanes)
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
-        let [a, b, c, d, e, f] = load_vertices(v.try_into().expect("8 vertices"));
-        [Avx2(a), Avx2(b), Avx2(c), Avx2(d), Avx2(e), Avx2(f)]
+    unsafe fn load4(ptr: *const u8, stride: usize) -> [Self; 4] {
+        // SAFETY: the caller's guarantee.
+        let [x, y, z, w] = unsafe { load4(ptr, stride) };
+        [Avx2(x), Avx2(y), Avx2(z), Avx2(w)]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_vec4s(c: [Self; 4], out: &mut [Vec4]) {
-        let [r, g, b, a] = c;
-        store_vec4s([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
+    unsafe fn load_planar(ptr: *const f32) -> Self {
+        // SAFETY: AVX is available (module invariant); the caller's guarantee: 8 readable
+        // floats at `ptr`, loaded unaligned.
+        Avx2(unsafe { _mm256_loadu_ps(ptr) })
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_rgba8(c: [Self; 4], out: &mut [[u8; 4]]) {
-        let [r, g, b, a] = c;
-        store_rgba8([r.0, g.0, b.0, a.0], out.try_into().expect("8 colors"));
+    unsafe fn store4([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
+        // SAFETY: the caller's guarantee.
+        unsafe { store4([r.0, g.0, b.0, a.0], ptr, stride) }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_planar(self, ptr: *mut f32) {
+        // SAFETY: AVX is available (module invariant); the caller's guarantee: 8 writable
+        // floats at `ptr`, stored unaligned.
+        unsafe { _mm256_storeu_ps(ptr, self.0) }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_rgba8([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
+        // SAFETY: the caller's guarantee.
+        unsafe { store_rgba8([r.0, g.0, b.0, a.0], ptr, stride) }
     }
 }
 
-// The drivers' layout moves (see `Lanes::load_vertices`), shared with the AVX-512 backend,
-// whose entry points enable AVX2 and FMA as well. No closures: a closure does not inherit
-// its caller's target features, so its intrinsics would stay out-of-line calls.
+// The drivers' layout moves (see `Lanes::load4`), shared with the AVX-512 backend, whose
+// entry points enable AVX2 and FMA as well. No intrinsic inside a closure: a closure does
+// not inherit its caller's target features, so it would stay an out-of-line call.
 
-/// Eight vertices with vertex i in the low 128-bit half and i + 4 in the high one, so
-/// that in-half 4 x 4 transposes (`unpck*`, which work within halves) finish the job:
-/// 12 shuffles, against 24 plus the row building for the generic 8 x 8 transpose.
+/// Eight 16-byte rows, row i at `ptr + i * stride`, as their four columns. Row i goes to
+/// the low 128-bit half and row i + 4 to the high one, so that in-half 4 x 4 transposes
+/// (`unpck*`, which work within halves) finish the job: 8 loads, 4 inserts, 8 shuffles.
+///
+/// # Safety
+///
+/// AVX is available (module invariant) and the 16 bytes at each `ptr + i * stride`
+/// (i < 8) are readable.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-pub(crate) fn load_vertices(v: &[Vertex; 8]) -> [__m256; 6] {
-    let f = v.as_ptr().cast::<f32>();
-    // SAFETY: AVX and AVX2 are available (module invariant). `Vertex` is `repr(C)`, six
-    // f32s, so `v` is 48 f32s from `f`: the 16-byte loads at 6i (i < 8) read floats
-    // 6i..6i+4 and the 8-byte loads at 6i + 4 floats 6i+4..6i+6, all inside `v`. Both
-    // load forms are unaligned.
+pub(super) unsafe fn load4(ptr: *const u8, stride: usize) -> [__m256; 4] {
+    // SAFETY: the caller's guarantee; `_mm256_loadu2_m128` is two unaligned 16-byte loads.
     unsafe {
-        let (a0, a1, a2, a3) = (head(f, 0), head(f, 1), head(f, 2), head(f, 3));
+        let row = |i: usize| ptr.add(i * stride).cast::<f32>();
+        let a0 = _mm256_loadu2_m128(row(4), row(0));
+        let a1 = _mm256_loadu2_m128(row(5), row(1));
+        let a2 = _mm256_loadu2_m128(row(6), row(2));
+        let a3 = _mm256_loadu2_m128(row(7), row(3));
         let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(a0, a1));
         let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(a0, a1));
         let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(a2, a3));
         let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(a2, a3));
-        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 0), tail(f, 1)));
-        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(tail(f, 2), tail(f, 3)));
         [
             _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2)),
             _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)),
             _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)),
             _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)),
-            _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1)),
-            _mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1)),
         ]
     }
 }
 
-/// (px, py, pz, nx) of vertices i and i + 4, from the vertices' floats at `f`.
+/// The inverse of `load4`: in-half 4 x 4 transposes give rows i and i + 4 in one
+/// register; packed rows (stride 16) pair neighbours with a cross-half permute and store
+/// 32 bytes at a time.
 ///
 /// # Safety
 ///
-/// AVX is available (module invariant) and floats `6i .. 6i + 4` and `6(i + 4) .. 6(i + 4)
-/// + 4` from `f` are readable.
+/// AVX is available (module invariant) and the 16 bytes at each `ptr + i * stride`
+/// (i < 8) are writable.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-unsafe fn head(f: *const f32, i: usize) -> __m256 {
-    // SAFETY: the caller's guarantee.
-    unsafe { _mm256_loadu2_m128(f.add(6 * (i + 4)), f.add(6 * i)) }
-}
-
-/// (ny, nz, 0, 0) of vertices i and i + 4, from the vertices' floats at `f`.
-///
-/// # Safety
-///
-/// AVX is available (module invariant) and floats `6i + 4 .. 6i + 6` and `6(i + 4) + 4 ..
-/// 6(i + 4) + 6` from `f` are readable.
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-unsafe fn tail(f: *const f32, i: usize) -> __m256 {
-    // SAFETY: the caller's guarantee; `_mm_loadu_si64` is an unaligned 8-byte load.
-    unsafe {
-        let low = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * i + 4).cast()));
-        let high = _mm_castsi128_ps(_mm_loadu_si64(f.add(6 * (i + 4) + 4).cast()));
-        _mm256_set_m128(high, low)
-    }
-}
-
-/// The inverse of the vertex transpose's first steps: in-half 4 x 4 transposes give
-/// colors i and i + 4 in one register, and a cross-half permute pairs neighbours.
-#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-pub(crate) fn store_vec4s([r, g, b, a]: [__m256; 4], out: &mut [Vec4; 8]) {
-    let f = out.as_mut_ptr().cast::<f32>();
-    // SAFETY: AVX is available (module invariant). `Vec4` is four f32s (16 bytes, no
-    // padding), so `out` is 32 writable f32s from `f` and the four 32-byte unaligned
-    // stores at 0, 8, 16, 24 cover it exactly.
+pub(super) unsafe fn store4([r, g, b, a]: [__m256; 4], ptr: *mut u8, stride: usize) {
+    // SAFETY: the caller's guarantee; every store is unaligned. With stride 16 the four
+    // 32-byte stores cover rows 0 .. 8 exactly.
     unsafe {
         let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(r, g));
         let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(r, g));
         let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(b, a));
         let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(b, a));
-        // Colors (0, 4), (1, 5), (2, 6), (3, 7).
+        // Rows (0, 4), (1, 5), (2, 6), (3, 7).
         let c04 = _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2));
         let c15 = _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2));
         let c26 = _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3));
         let c37 = _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3));
-        _mm256_storeu_ps(f, _mm256_permute2f128_ps::<0x20>(c04, c15));
-        _mm256_storeu_ps(f.add(8), _mm256_permute2f128_ps::<0x20>(c26, c37));
-        _mm256_storeu_ps(f.add(16), _mm256_permute2f128_ps::<0x31>(c04, c15));
-        _mm256_storeu_ps(f.add(24), _mm256_permute2f128_ps::<0x31>(c26, c37));
+        let row = |i: usize| ptr.add(i * stride).cast::<f32>();
+        if stride == 16 {
+            _mm256_storeu_ps(row(0), _mm256_permute2f128_ps::<0x20>(c04, c15));
+            _mm256_storeu_ps(row(2), _mm256_permute2f128_ps::<0x20>(c26, c37));
+            _mm256_storeu_ps(row(4), _mm256_permute2f128_ps::<0x31>(c04, c15));
+            _mm256_storeu_ps(row(6), _mm256_permute2f128_ps::<0x31>(c26, c37));
+        } else {
+            _mm256_storeu2_m128(row(4), row(0), c04);
+            _mm256_storeu2_m128(row(5), row(1), c15);
+            _mm256_storeu2_m128(row(6), row(2), c26);
+            _mm256_storeu2_m128(row(7), row(3), c37);
+        }
     }
 }
 
 /// The portable pack's operations in the same order (`maxps`/`minps` operand order
 /// included, so NaN still becomes 0), on 256-bit registers.
+///
+/// # Safety
+///
+/// AVX2 is available (module invariant) and the 4 bytes at each `ptr + i * stride`
+/// (i < 8) are writable.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-pub(crate) fn store_rgba8([r, g, b, a]: [__m256; 4], out: &mut [[u8; 4]; 8]) {
+pub(super) unsafe fn store_rgba8([r, g, b, a]: [__m256; 4], ptr: *mut u8, stride: usize) {
     // SAFETY: AVX and AVX2 are available (module invariant), and FMA where used (module
-    // invariant); `out` is 32 writable bytes, stored unaligned.
+    // invariant); the caller's guarantee for the stores, all unaligned. With stride 4 the
+    // one 32-byte store covers rows 0 .. 8 exactly.
     unsafe {
         let packed = _mm256_or_si256(
             _mm256_or_si256(unorm8(r), _mm256_slli_epi32::<8>(unorm8(g))),
@@ -266,7 +269,21 @@ pub(crate) fn store_rgba8([r, g, b, a]: [__m256; 4], out: &mut [[u8; 4]; 8]) {
             ),
         );
         // x86 is little-endian: lane i's word in memory is its RGBA bytes.
-        _mm256_storeu_si256(out.as_mut_ptr().cast(), packed);
+        if stride == 4 {
+            _mm256_storeu_si256(ptr.cast(), packed);
+        } else {
+            let low = _mm256_castsi256_si128(packed);
+            let high = _mm256_extracti128_si256::<1>(packed);
+            let row = |i: usize| ptr.add(i * stride);
+            _mm_storeu_si32(row(0), low);
+            _mm_storeu_si32(row(1), _mm_shuffle_epi32::<0b01>(low));
+            _mm_storeu_si32(row(2), _mm_shuffle_epi32::<0b10>(low));
+            _mm_storeu_si32(row(3), _mm_shuffle_epi32::<0b11>(low));
+            _mm_storeu_si32(row(4), high);
+            _mm_storeu_si32(row(5), _mm_shuffle_epi32::<0b01>(high));
+            _mm_storeu_si32(row(6), _mm_shuffle_epi32::<0b10>(high));
+            _mm_storeu_si32(row(7), _mm_shuffle_epi32::<0b11>(high));
+        }
     }
 }
 

@@ -14,24 +14,23 @@
 //!
 //! # Safety
 //!
-//! The intrinsics below are sound only on a CPU with AVX-512F. `Avx512` is crate-private,
-//! and the crate runs kernel code on it only inside functions marked
-//! `#[target_feature(enable = "avx512f")]` (possibly with more features) that are entered
-//! after `is_x86_feature_detected!` confirmed them. Every method is `#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]` so
-//! that it is compiled as part of such a function, where the intrinsics inline to one
-//! instruction each; the `unsafe` blocks below all rely on this invariant.
+//! The intrinsics below are sound only on a CPU with AVX-512F. `Avx512` can be named only
+//! inside `kernel::backend` (this module is private to it), where the only code that runs
+//! anything on it is `SupportedBackend::run`: a `#[target_feature(enable =
+//! "avx512f,avx2,fma")]` entry point reached only through a token that `Backend::check`
+//! makes after `is_x86_feature_detected!` confirmed the features (and this module's tests,
+//! which check the same first). Every method is inlined into such a function in optimized
+//! builds; the `unsafe` blocks below all rely on this invariant ("module invariant").
 
-use crate::drivers::Vertex;
 use crate::kernel::backend::avx2;
 use crate::kernel::lanes::Lanes;
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, Mul, Neg, Sub};
-use glam::Vec4;
 use wide::f32x8;
 
 /// Sixteen f32 lanes in one `zmm` register.
 #[derive(Clone, Copy)]
-pub(crate) struct Avx512(__m512);
+pub(super) struct Avx512(__m512);
 
 /// The register's bits, for the integer-domain forms of bitwise operations.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
@@ -191,34 +190,52 @@ impl Lanes for Avx512 {
     }
     // The layout moves work per batch, on the AVX2 backend's 256-bit code (valid here:
     // AVX-512F implies AVX2 and FMA, and the entry point enables them), and join or split
-    // the halves.
+    // the halves: batch 1's rows start 8 rows after batch 0's.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn load_vertices(v: &[Vertex]) -> [Self; 6] {
-        let (low, high) = v.split_at(8);
-        let low = avx2::load_vertices(low.try_into().expect("16 vertices"));
-        let high = avx2::load_vertices(high.try_into().expect("16 vertices"));
+    unsafe fn load4(ptr: *const u8, stride: usize) -> [Self; 4] {
+        // SAFETY: the caller's guarantee covers rows 0 .. 16, the halves' rows 0 .. 8.
+        let (low, high) = unsafe {
+            (
+                avx2::load4(ptr, stride),
+                avx2::load4(ptr.add(8 * stride), stride),
+            )
+        };
         [
             join(low[0], high[0]),
             join(low[1], high[1]),
             join(low[2], high[2]),
             join(low[3], high[3]),
-            join(low[4], high[4]),
-            join(low[5], high[5]),
         ]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_vec4s([r, g, b, a]: [Self; 4], out: &mut [Vec4]) {
-        let (low, high) = out.split_at_mut(8);
-        let (r, g, b, a) = (split(r), split(g), split(b), split(a));
-        avx2::store_vec4s([r.0, g.0, b.0, a.0], low.try_into().expect("16 colors"));
-        avx2::store_vec4s([r.1, g.1, b.1, a.1], high.try_into().expect("16 colors"));
+    unsafe fn load_planar(ptr: *const f32) -> Self {
+        // SAFETY: AVX-512F is available (module invariant); the caller's guarantee: 16
+        // readable floats at `ptr`, loaded unaligned.
+        Avx512(unsafe { _mm512_loadu_ps(ptr) })
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn store_rgba8([r, g, b, a]: [Self; 4], out: &mut [[u8; 4]]) {
-        let (low, high) = out.split_at_mut(8);
+    unsafe fn store4([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
         let (r, g, b, a) = (split(r), split(g), split(b), split(a));
-        avx2::store_rgba8([r.0, g.0, b.0, a.0], low.try_into().expect("16 colors"));
-        avx2::store_rgba8([r.1, g.1, b.1, a.1], high.try_into().expect("16 colors"));
+        // SAFETY: the caller's guarantee covers rows 0 .. 16, the halves' rows 0 .. 8.
+        unsafe {
+            avx2::store4([r.0, g.0, b.0, a.0], ptr, stride);
+            avx2::store4([r.1, g.1, b.1, a.1], ptr.add(8 * stride), stride);
+        }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_planar(self, ptr: *mut f32) {
+        // SAFETY: AVX-512F is available (module invariant); the caller's guarantee: 16
+        // writable floats at `ptr`, stored unaligned.
+        unsafe { _mm512_storeu_ps(ptr, self.0) }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn store_rgba8([r, g, b, a]: [Self; 4], ptr: *mut u8, stride: usize) {
+        let (r, g, b, a) = (split(r), split(g), split(b), split(a));
+        // SAFETY: the caller's guarantee covers rows 0 .. 16, the halves' rows 0 .. 8.
+        unsafe {
+            avx2::store_rgba8([r.0, g.0, b.0, a.0], ptr, stride);
+            avx2::store_rgba8([r.1, g.1, b.1, a.1], ptr.add(8 * stride), stride);
+        }
     }
 }
 

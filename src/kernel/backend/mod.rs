@@ -17,10 +17,14 @@
 //! `GL_LIGHTING_BACKEND` if set, else the fastest the CPU has (detected once per process),
 //! or [`Shader::with_backend`](crate::Shader::with_backend).
 
+// The lane types run their instructions from safe methods, so they must never be made
+// where the CPU lacks them: the modules are private, and the only code that instantiates
+// anything on their types is `SupportedBackend::run` below, which takes a token only
+// `Backend::check` can make.
 #[cfg(target_arch = "x86_64")]
-pub(crate) mod avx2;
+mod avx2;
 #[cfg(target_arch = "x86_64")]
-pub(crate) mod avx512;
+mod avx512;
 #[cfg(all(test, target_arch = "x86_64"))]
 mod testing;
 
@@ -33,8 +37,10 @@ use wide::f32x8;
 ///
 /// Every backend computes the same equation under the same rules; their colors agree
 /// within the [`verify`](crate::verify) rules, and each is bitwise deterministic: a point's
-/// colors do not depend on where it sits in a slice or which driver shaded it.
+/// colors do not depend on where it sits in a slice or which driver shaded it. More
+/// backends (other instruction sets) may be added, so matches need a wildcard arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Backend {
     /// `wide::f32x8`, whatever the build targets: SSE2 in a default x86-64 build.
     Portable,
@@ -46,6 +52,7 @@ pub enum Backend {
 
 /// Why a backend cannot be used.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum BackendError {
     /// The CPU lacks a feature the backend needs.
     Unsupported {
@@ -112,16 +119,18 @@ impl Backend {
         }
     }
 
-    /// Whether this CPU can run the backend; an error names the first missing feature.
-    pub fn check(self) -> Result<(), BackendError> {
+    /// Whether this CPU can run the backend: the proof that it can, or an error naming the
+    /// first missing feature.
+    pub fn check(self) -> Result<SupportedBackend, BackendError> {
         let missing = |missing| {
             Err(BackendError::Unsupported {
                 backend: self,
                 missing,
             })
         };
+        let supported = Ok(SupportedBackend(self));
         match self {
-            Backend::Portable => Ok(()),
+            Backend::Portable => supported,
             #[cfg(target_arch = "x86_64")]
             Backend::Avx2 => {
                 if !std::arch::is_x86_feature_detected!("avx2") {
@@ -129,7 +138,7 @@ impl Backend {
                 } else if !std::arch::is_x86_feature_detected!("fma") {
                     missing("fma")
                 } else {
-                    Ok(())
+                    supported
                 }
             }
             #[cfg(target_arch = "x86_64")]
@@ -139,6 +148,7 @@ impl Backend {
                 } else {
                     Backend::Avx2
                         .check()
+                        .map(|_| SupportedBackend(self))
                         .map_err(|_| BackendError::Unsupported {
                             backend: self,
                             missing: "avx2",
@@ -159,14 +169,7 @@ impl Backend {
     /// The fastest backend this CPU runs (detected once per process).
     #[must_use]
     pub fn detect() -> Backend {
-        static DETECTED: OnceLock<Backend> = OnceLock::new();
-        *DETECTED.get_or_init(|| {
-            Backend::ALL
-                .into_iter()
-                .rev()
-                .find(|b| b.is_supported())
-                .unwrap_or(Backend::Portable)
-        })
+        SupportedBackend::detect().backend()
     }
 
     /// The backend `GL_LIGHTING_BACKEND` asks for, read once per process: `Ok(None)` when
@@ -187,39 +190,63 @@ impl Backend {
 
     /// The backend a new [`Shader`](crate::Shader) uses: the one `GL_LIGHTING_BACKEND`
     /// names, else [`Backend::detect`]. When the variable is set but unusable, the
-    /// detected backend is used and the reason is printed to stderr once (programs that
-    /// must not go on call [`Backend::from_env`] themselves).
+    /// detected backend is used; the library prints nothing, so programs that must report
+    /// or refuse that call [`Backend::from_env`] themselves.
     #[must_use]
     pub fn selected() -> Backend {
-        static WARNED: OnceLock<()> = OnceLock::new();
+        SupportedBackend::selected().backend()
+    }
+}
+
+/// The proof that this CPU runs a backend: only [`Backend::check`] makes one (and
+/// [`Shader`](crate::Shader) holds one), so a backend's instructions never run where the
+/// CPU lacks them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SupportedBackend(Backend);
+
+impl SupportedBackend {
+    /// The backend this token proves.
+    #[must_use]
+    pub fn backend(self) -> Backend {
+        self.0
+    }
+
+    /// The fastest backend this CPU runs (detected once per process).
+    pub(crate) fn detect() -> SupportedBackend {
+        static DETECTED: OnceLock<SupportedBackend> = OnceLock::new();
+        *DETECTED.get_or_init(|| {
+            Backend::ALL
+                .into_iter()
+                .rev()
+                .find_map(|b| b.check().ok())
+                .unwrap_or(SupportedBackend(Backend::Portable))
+        })
+    }
+
+    /// [`Backend::selected`] with its proof.
+    pub(crate) fn selected() -> SupportedBackend {
         match Backend::from_env() {
-            Ok(Some(backend)) => backend,
-            Ok(None) => Backend::detect(),
-            Err(e) => {
-                WARNED.get_or_init(|| {
-                    eprintln!("gl-lighting: {e}; using {}", Backend::detect().name())
-                });
-                Backend::detect()
-            }
+            // `from_env` checked it.
+            Ok(Some(backend)) => SupportedBackend(backend),
+            Ok(None) | Err(_) => SupportedBackend::detect(),
         }
     }
 
     /// Runs `task` with this backend's lane types, inside a function compiled for its
-    /// instruction set. The backend must be supported ([`Backend::check`]): every
-    /// [`Shader`](crate::Shader) holds one that is, and only shaders call this.
+    /// instruction set.
     #[inline]
     pub(crate) fn run<T: LaneTask>(self, task: T) -> T::Output {
-        debug_assert!(self.is_supported());
-        match self {
+        match self.0 {
             Backend::Portable => task.run::<PortableGroup, f32x8>(),
-            // SAFETY: the CPU has AVX2 and FMA (this backend is supported, see above).
+            // SAFETY: the CPU has AVX2 and FMA: `self` exists, so `Backend::check` found
+            // them.
             #[cfg(target_arch = "x86_64")]
             Backend::Avx2 => unsafe { run_avx2(task) },
-            // SAFETY: the CPU has AVX-512F, AVX2 and FMA (this backend is supported).
+            // SAFETY: the CPU has AVX-512F, AVX2 and FMA (`Backend::check`, as above).
             #[cfg(target_arch = "x86_64")]
             Backend::Avx512 => unsafe { run_avx512(task) },
             #[cfg(not(target_arch = "x86_64"))]
-            Backend::Avx2 | Backend::Avx512 => task.run::<PortableGroup, f32x8>(),
+            Backend::Avx2 | Backend::Avx512 => unreachable!("no x86-64 backend is supported here"),
         }
     }
 }

@@ -5,12 +5,10 @@
 //! function, compiles them (and the backend's intrinsics) with its features, as the kernel's
 //! entry points will.
 
-use crate::batch::ColorX8;
-use crate::drivers::Vertex;
+use crate::data::ColorX8;
 use crate::kernel::lanes::Lanes;
 use crate::kernel::math::{self, Exponent};
 use crate::reference::FACTOR_LIMIT;
-use glam::Vec4;
 use wide::f32x8;
 
 /// xorshift64*: reproducible inputs without a dependency.
@@ -385,21 +383,40 @@ pub(super) fn check_layout_moves<L: Lanes>() {
         y as u8
     };
     let width = 8 * L::BATCHES;
-    for _ in 0..1024 {
-        let v: Vec<Vertex> = (0..width)
-            .map(|_| Vertex {
-                position: [next(), next(), next()],
-                normal: [next(), next(), next()],
-            })
-            .collect();
-        let got = L::load_vertices(&v);
-        for (i, v) in v.iter().enumerate() {
-            let want = [v.position, v.normal].concat();
-            for (k, (&want, got)) in want.iter().zip(&got).enumerate() {
-                let got = got.batch(i / 8).as_array()[i % 8];
+    let float_at = |bytes: &[u8], at: usize| {
+        f32::from_ne_bytes(bytes[at..at + 4].try_into().expect("4 bytes"))
+    };
+    for round in 0..256 {
+        // Strides of packed 3-vectors, Vec3A / Vec4 rows, interleaved vertices and odd,
+        // unaligned C structs; rows start at an odd byte offset in half the rounds.
+        for stride in [12, 16, 20, 24, 28, 32, 45] {
+            let offset = round % 2 * 3;
+            let len = offset + (width - 1) * stride + 16;
+            let bytes: Vec<u8> = (0..len.div_ceil(4))
+                .flat_map(|_| next().to_ne_bytes())
+                .take(len)
+                .collect();
+            // SAFETY: the 16 bytes of every row, `offset + i * stride`, i < width, are
+            // inside `bytes`; the backend's features are enabled by the caller.
+            let got = unsafe { L::load4(bytes[offset..].as_ptr(), stride) };
+            for i in 0..width {
+                for (k, lanes) in got.iter().enumerate() {
+                    let want = float_at(&bytes, offset + i * stride + 4 * k);
+                    let got = lanes.batch(i / 8).as_array()[i % 8];
+                    assert!(
+                        same(got, want),
+                        "load4, stride {stride}: component {k} lane {i}: {got:?} for {want:?}"
+                    );
+                }
+            }
+            // SAFETY: `width` floats from `offset` are inside `bytes`.
+            let planar = unsafe { L::load_planar(bytes[offset..].as_ptr().cast()) };
+            for i in 0..width {
+                let want = float_at(&bytes, offset + 4 * i);
+                let got = planar.batch(i / 8).as_array()[i % 8];
                 assert!(
                     same(got, want),
-                    "load_vertices: component {k} lane {i}: {got:?} for {want:?}"
+                    "load_planar: lane {i}: {got:?} for {want:?}"
                 );
             }
         }
@@ -418,23 +435,69 @@ pub(super) fn check_layout_moves<L: Lanes>() {
             L::from_batches(|k| colors[k].b),
             L::from_batches(|k| colors[k].a),
         ];
-        let mut vec4s = vec![Vec4::splat(-7.0); width];
-        L::store_vec4s(c, &mut vec4s);
-        let mut bytes = vec![[7u8; 4]; width];
-        L::store_rgba8(c, &mut bytes);
+        // Each store writes exactly its rows' bytes: the guard bytes around and between
+        // them keep their value.
+        const GUARD: u8 = 0xA5;
+        for (stride, rgba8) in [
+            (16, false),
+            (20, false),
+            (45, false),
+            (4, true),
+            (7, true),
+            (16, true),
+        ] {
+            let size = if rgba8 { 4 } else { 16 };
+            let offset = 1 + round % 3;
+            let mut bytes = vec![GUARD; offset + (width - 1) * stride + size + 5];
+            // SAFETY: every row `offset + i * stride` and its `size` bytes are inside
+            // `bytes`.
+            unsafe {
+                let row = bytes[offset..].as_mut_ptr();
+                if rgba8 {
+                    L::store_rgba8(c, row, stride);
+                } else {
+                    L::store4(c, row, stride);
+                }
+            }
+            for (at, &byte) in bytes.iter().enumerate() {
+                let in_row =
+                    at >= offset && (at - offset) / stride < width && (at - offset) % stride < size;
+                if !in_row {
+                    assert_eq!(
+                        byte, GUARD,
+                        "stride {stride}: byte {at} outside the rows written"
+                    );
+                    continue;
+                }
+                let (i, k) = ((at - offset) / stride, (at - offset) % stride);
+                let want = colors[i / 8].lane(i % 8);
+                if rgba8 {
+                    assert_eq!(
+                        byte,
+                        unorm8(want[k]),
+                        "store_rgba8, stride {stride}: lane {i} of {want:?}"
+                    );
+                } else if k % 4 == 0 {
+                    let got = float_at(&bytes, at);
+                    assert!(
+                        same(got, want[k / 4]),
+                        "store4, stride {stride}: lane {i}: {got:?} for {want:?}"
+                    );
+                }
+            }
+        }
+        let mut planar = vec![-7.0f32; width + 1];
+        // SAFETY: `width` floats fit in `planar`.
+        unsafe { c[2].store_planar(planar.as_mut_ptr()) };
         for i in 0..width {
-            let want = colors[i / 8].lane(i % 8);
-            let got = vec4s[i];
-            let exact = (0..4).all(|k| same(got[k], want[k]));
-            assert!(exact, "store_vec4s: lane {i}: {got:?} for {want:?}");
-            let want = want.to_array().map(unorm8);
-            assert_eq!(
-                bytes[i],
-                want,
-                "store_rgba8: lane {i} of {:?}",
-                colors[i / 8].lane(i % 8)
+            let want = colors[i / 8].lane(i % 8).z;
+            assert!(
+                same(planar[i], want),
+                "store_planar: lane {i}: {} for {want}",
+                planar[i]
             );
         }
+        assert_eq!(planar[width], -7.0, "store_planar wrote past its lanes");
     }
 }
 
