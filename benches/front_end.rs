@@ -1,10 +1,11 @@
 //! The cost of the vertex front end: the same lighting from eye-space and from object-space
 //! input.
 //!
-//! Ids: `front_end/{scenario}/{n}/{path}` for the `spot8` (eight attenuated spotlights,
-//! local viewer) and `dir1` (one directional light) scenarios of `scenarios::BENCHMARK_SCENARIOS`,
-//! n = 4096 (input and output stay in L2), and paths
+//! Ids: `front_end/{scenario}/{n}/{path}` for the five scenarios of
+//! `scenarios::BENCHMARK_SCENARIOS`, n = 4096 (input and output stay in L2), and paths
 //!
+//! - `vertices`: the eye-space points as `[Vertex]`, `Shader::shade_vertices` (`Vec4` out);
+//! - `object_vertices`: the object-space points as `[Vertex]`, `Shader::shade_object_vertices`;
 //! - `eye`: the scenario's eye-space points, `Shader::shade_soa` (SoA in, SoA colors out);
 //! - `object`: the same points in object space through a modelview, `Shader::shade_object_soa`
 //!   (modelview and normal matrix applied in lanes, fused with lighting);
@@ -29,7 +30,7 @@ use glam::{Mat3, Mat4, Quat, Vec3, Vec4};
 use std::hint::black_box;
 use std::time::Duration;
 
-const SCENARIOS: [&str; 2] = ["spot8", "dir1"];
+const SCENARIOS: [&str; 5] = ["dir1", "dir8", "point1", "spot8", "full8"];
 const N: usize = 4096;
 
 fn quick() -> bool {
@@ -102,7 +103,9 @@ fn front_end(c: &mut Criterion) {
     .expect("the bench modelview is invertible");
     let eye_vertices = file.generator.vertices(N);
     let eye = SoaVertices::from_vertices(&eye_vertices);
-    let object = SoaVertices::from_vertices(&to_object(mv, &eye_vertices));
+    let object_vertices = to_object(mv, &eye_vertices);
+    let object = SoaVertices::from_vertices(&object_vertices);
+    let mut colors = vec![Vec4::ZERO; N];
     let new_out = || Out {
         soa: core::array::from_fn(|_| vec![0.0; N]),
         clip: vec![Vec4::ZERO; N],
@@ -131,6 +134,20 @@ fn front_end(c: &mut Criterion) {
         let mut group = c.benchmark_group(format!("front_end/{name}/{N}"));
         group.throughput(Throughput::Elements(N as u64));
         configure(&mut group);
+        group.bench_function("vertices", |b| {
+            b.iter(|| {
+                shader
+                    .shade_vertices(black_box(&eye_vertices), &mut colors)
+                    .unwrap()
+            })
+        });
+        group.bench_function("object_vertices", |b| {
+            b.iter(|| {
+                shader
+                    .shade_object_vertices(&transform, black_box(&object_vertices), &mut colors)
+                    .unwrap()
+            })
+        });
         group.bench_function("eye", |b| {
             let p = eye.points();
             b.iter(|| {

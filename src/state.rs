@@ -460,6 +460,7 @@ impl LightingState {
 
 /// What is wrong with a rejected value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum StateErrorKind {
     /// NaN or an infinity.
     NotFinite,

@@ -141,11 +141,6 @@ pub struct GlLightingState {
     pub clamp_vertex_color: i32,
 }
 
-/// The points to light: `count` points, each stream read at `pointer + i * stride` (bytes).
-///
-/// A position and a normal are 3 floats (12 bytes), a color 4 floats (16 bytes). Strides
-/// are in bytes, so the streams of an interleaved vertex struct are
-
 /// The vertex transformation state of the object-space entry point: `glLoadMatrixf`'s
 /// matrices (column-major, 16 floats, as OpenGL stores them) and `GL_RESCALE_NORMAL`.
 #[repr(C)]

@@ -12,7 +12,7 @@
 
 use gl_lighting::reference::{self, FACTOR_LIMIT, FLUSH_LIMIT};
 use gl_lighting::scene::Scene;
-use glam::{Vec3, Vec4, Vec4Swizzles};
+use glam::{Vec3, Vec4Swizzles};
 use std::collections::BTreeSet;
 
 /// splitmix64: a tiny deterministic generator, so that a seed's nudges never depend on
@@ -321,17 +321,17 @@ impl Coverage {
     }
 }
 
-/// Scales a color's RGB (for readable test states).
-#[cfg(test)]
-fn grey(v: f32) -> Vec4 {
-    Vec4::new(v, v, v, 1.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use gl_lighting::scene::SceneVertex;
     use gl_lighting::state::{Light, LightingState};
+    use glam::Vec4;
+
+    /// An opaque grey (for readable test states).
+    fn grey(v: f32) -> Vec4 {
+        Vec4::new(v, v, v, 1.0)
+    }
 
     #[test]
     fn weighting_is_deterministic_and_keeps_states_valid() {

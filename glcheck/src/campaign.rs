@@ -67,11 +67,14 @@ pub struct Deviation {
     pub check: ColorCheck,
 }
 
+/// The color streams an implementation produced for a scene, each with its output.
+pub type Outputs = Vec<(ColorOutput, Vec<Vec4>)>;
+
 /// What the campaign judges: an implementation that lights a scene's vertices.
 pub trait Subject {
     /// The streams it produced for `scene`, and the number of values its own method check
     /// compared (an error if that check failed).
-    fn outputs(&mut self, scene: &Scene) -> Result<(Vec<(ColorOutput, Vec<Vec4>)>, usize), String>;
+    fn outputs(&mut self, scene: &Scene) -> Result<(Outputs, usize), String>;
     /// The class of a value outside the rules.
     fn classify(
         &self,
@@ -92,7 +95,7 @@ pub trait Subject {
 pub struct FixedFunction(pub Renderer);
 
 impl Subject for FixedFunction {
-    fn outputs(&mut self, scene: &Scene) -> Result<(Vec<(ColorOutput, Vec<Vec4>)>, usize), String> {
+    fn outputs(&mut self, scene: &Scene) -> Result<(Outputs, usize), String> {
         let rendered = self.0.render(scene, true)?;
         if let Some(m) = rendered.method_mismatches.first() {
             return Err(format!("the method's own check failed: {m}"));
@@ -122,12 +125,22 @@ impl Subject for FixedFunction {
     }
 }
 
-/// Lights `scene` with `subject` and returns its values outside the verify rules,
-/// classified, the number of values compared and the method check's count.
-pub fn deviations(
-    subject: &mut dyn Subject,
-    scene: &Scene,
-) -> Result<(Vec<Deviation>, usize, usize), String> {
+/// What one scene's check found.
+pub struct Checked {
+    /// The values outside the verify rules, classified.
+    pub found: Vec<Deviation>,
+    /// The number of values compared.
+    pub values: usize,
+    /// The number of values the subject's own method check compared.
+    pub method_values: usize,
+    /// The values accepted at a step (outside the tolerance, on the other side of a step
+    /// the reference is within `STEP_EPSILON` of), by step: printed, because a pass that
+    /// leans on them says less than one that does not.
+    pub at_steps: BTreeMap<String, usize>,
+}
+
+/// Lights `scene` with `subject` and checks every value with the verify rules.
+pub fn deviations(subject: &mut dyn Subject, scene: &Scene) -> Result<Checked, String> {
     let (streams, method_values) = subject.outputs(scene)?;
     let outputs: Vec<(ColorOutput, &[Vec4])> =
         streams.iter().map(|(o, v)| (*o, v.as_slice())).collect();
@@ -146,6 +159,12 @@ pub fn deviations(
     let checks =
         verify::check_colors(&scene.state, &points, &outputs).map_err(|e| e.to_string())?;
     let n = checks.len();
+    let mut at_steps = BTreeMap::new();
+    for c in &checks {
+        if let Verdict::AtStep(step) = c.verdict {
+            *at_steps.entry(step.to_string()).or_insert(0) += 1;
+        }
+    }
     let found = checks
         .into_iter()
         .filter(|c| c.verdict == Verdict::Outside)
@@ -163,7 +182,12 @@ pub fn deviations(
             }
         })
         .collect();
-    Ok((found, n, method_values))
+    Ok(Checked {
+        found,
+        values: n,
+        method_values,
+        at_steps,
+    })
 }
 
 fn is_back(o: ColorOutput) -> bool {
@@ -224,12 +248,16 @@ pub fn classify(
     // A long normal raised to a high shininess: the reference saturates the power at
     // FACTOR_LIMIT (a decided edge case), Mesa computes it in f32 up to infinity, then
     // inf * 0 (a closed gate, a spot factor or a product of 0) or inf - inf, for any light
-    // of the face.
-    if face
-        .lights
-        .iter()
-        .any(|t| t.n_dot_h.powf(shininess(back)) >= reference::FACTOR_LIMIT)
-    {
+    // of the face. Where h is within rounding of zero, n.h may be anything up to |n|.
+    let n_len = v.normal.length();
+    if face.lights.iter().any(|t| {
+        let n_dot_h = if direction_is_noise(t) {
+            n_len
+        } else {
+            t.n_dot_h
+        };
+        n_dot_h.powf(shininess(back)) >= reference::FACTOR_LIMIT
+    }) {
         return "specular-power-saturation";
     }
     // Mesa drops the specular exponent when no active face has one (both zero, or the
@@ -253,14 +281,28 @@ pub fn classify(
     {
         return "shininess-0-exponent-n.VP";
     }
+    // llvmpipe's 0^0 = 0 where n.h = 0, or where h is within rounding of zero and Mesa's
+    // n.h, whatever its rounding made it, is <= 0.
     if shininess(back) == 0.0
-        && face_lights
-            .clone()
-            .any(|(t, _)| t.specular_gate == 1.0 && t.n_dot_h == 0.0 && specular_differs(t))
+        && face_lights.clone().any(|(t, _)| {
+            t.specular_gate == 1.0
+                && (t.n_dot_h == 0.0 || direction_is_noise(t))
+                && specular_differs(t)
+        })
     {
         return "zero-to-the-zero-specular";
     }
     "unclassified"
+}
+
+/// Whether the halfway vector of a light is within rounding of zero (VP and VP_e opposite to
+/// within a few ulps): its direction, and so n.h, is then rounding noise in any f32
+/// implementation. The verify rules accept any n.h in [0, |n|] there (their error for ĥ,
+/// UNIT_VECTOR_ERROR * (1 + 2 / |h|), reaches 1); the classes must too, or a deviation of a
+/// known class at such a vertex (the reference's n.h is one draw of the noise, Mesa's
+/// another) is left unclassified.
+fn direction_is_noise(t: &LightTerms) -> bool {
+    verify::UNIT_VECTOR_ERROR * (1.0 + 2.0 / t.half_length) >= 1.0
 }
 
 /// What a reproducer shows for one vertex: the class's checks and the reference's terms.
@@ -311,7 +353,7 @@ fn light_terms(l: &LightTerms) -> String {
 pub fn minimize(subject: &mut dyn Subject, scene: &Scene, vertex: usize, class: &str) -> Scene {
     let mut shows = |s: &Scene| {
         deviations(subject, s)
-            .map(|(d, _, _)| d.iter().any(|d| d.class == class))
+            .map(|c| c.found.iter().any(|d| d.class == class))
             .unwrap_or(false)
     };
     let mut best = Scene {
@@ -435,6 +477,7 @@ pub fn run(
     let mut coverage = crate::boundary::Coverage::default();
     let start = Instant::now();
     let mut classes: BTreeMap<&'static str, Class> = BTreeMap::new();
+    let mut at_steps: BTreeMap<String, usize> = BTreeMap::new();
     let (mut values, mut failing_scenes, mut method_values) = (0usize, 0usize, 0usize);
     for seed in first..first + count {
         if seed != first && (seed - first).is_multiple_of(100) {
@@ -442,9 +485,17 @@ pub fn run(
         }
         let scene = scene_for(seed, vertices)?;
         coverage.record(&scene);
-        let (found, n, m) = deviations(subject, &scene).map_err(|e| format!("seed {seed}: {e}"))?;
+        let Checked {
+            found,
+            values: n,
+            method_values: m,
+            at_steps: steps,
+        } = deviations(subject, &scene).map_err(|e| format!("seed {seed}: {e}"))?;
         values += n;
         method_values += m;
+        for (step, k) in steps {
+            *at_steps.entry(step).or_insert(0) += k;
+        }
         if !found.is_empty() {
             failing_scenes += 1;
         }
@@ -491,7 +542,7 @@ pub fn run(
             }
             if new {
                 let min = minimize(subject, &scene, d.check.vertex, d.class);
-                let (min_found, _, _) = deviations(subject, &min)?;
+                let min_found = deviations(subject, &min)?.found;
                 let v = min_found
                     .iter()
                     .find(|x| x.class == d.class)
@@ -517,6 +568,20 @@ pub fn run(
              and shader primary + secondary)"
         );
     }
+    // The values a step accepted: outside the tolerance but on the other side of a step
+    // function the reference is within STEP_EPSILON of (an exclusive cone edge shows here).
+    let steps: Vec<String> = at_steps
+        .iter()
+        .map(|(step, k)| format!("{k} at {step}"))
+        .collect();
+    println!(
+        "accepted at a step: {}",
+        if steps.is_empty() {
+            "none".to_string()
+        } else {
+            steps.join(", ")
+        }
+    );
     if classes.is_empty() {
         println!("no deviations: every value within the verify rules");
     }

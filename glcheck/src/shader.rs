@@ -428,8 +428,35 @@ impl ShaderRunner {
             source: source.to_string(),
             programs,
         };
+        runner.check_builtin_uniforms(name)?;
         runner.check_mapping(name)?;
         Ok(runner)
+    }
+
+    /// A built-in-state shader's `glcheck_*` uniforms must be among [`BUILTIN_UNIFORMS`]:
+    /// a misspelt one (`glcheck_two_sided`) would otherwise silently stay 0, and the shader
+    /// be judged on a state it never saw.
+    fn check_builtin_uniforms(&self, name: &str) -> Result<(), String> {
+        if self.interface != Interface::Builtin {
+            return Ok(());
+        }
+        let known: Vec<&str> = BUILTIN_UNIFORMS
+            .iter()
+            .filter(|(_, ty, _)| *ty != "attribute")
+            .map(|(n, _, _)| n.split('[').next().unwrap_or(n))
+            .collect();
+        for p in &self.programs {
+            for u in p.uniforms.keys() {
+                let base = u.split(['[', '.']).next().unwrap_or(u);
+                if base.starts_with("glcheck_") && !known.contains(&base) {
+                    return Err(format!(
+                        "{name}: `{base}` is not one of glcheck's uniforms ({})",
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Every mapped uniform name must be an active uniform, or at least appear in the source
@@ -970,86 +997,6 @@ fn draw(
     Ok([a, b])
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn mapping_errors_name_the_field() {
-        let ok = r#"{"attributes": {"position": "a_pos", "normal": "a_n"},
-                     "varyings": {"front_primary": "v_c"},
-                     "uniforms": {"light_position": "u_light[{i}].position", "two_side": "u_two"}}"#;
-        let m = Mapping::from_json(ok).unwrap();
-        assert_eq!(m.uniforms["light_position"], "u_light[{i}].position");
-        let cases = [
-            (
-                r#"{"attributes": {"position": "a", "normal": "b"}}"#,
-                "varyings.front_primary: missing",
-            ),
-            (
-                r#"{"attributes": {"normal": "b"}, "varyings": {"front_primary": "c"}}"#,
-                "attributes.position: missing",
-            ),
-            (
-                r#"{"uniforms": {"light_pos": "x{i}"}}"#,
-                "uniforms.light_pos: unknown key",
-            ),
-            (
-                r#"{"uniforms": {"light_position": "u_pos"}}"#,
-                "needs `{i}`",
-            ),
-            (
-                r#"{"uniforms": {"two_side": "u[{i}]"}}"#,
-                "is not per light",
-            ),
-            (
-                r#"{"uniforms": {"two_side": "2u"}}"#,
-                "`2u` is not a GLSL name",
-            ),
-            (
-                r#"{"uniforms": {"two_side": 3}}"#,
-                "uniforms.two_side: `3` is not a string",
-            ),
-            (r#"{"colors": {}}"#, "unknown section `colors`"),
-            (r#"[1]"#, "must be a JSON object"),
-            (r#"{"#, "not JSON"),
-        ];
-        for (text, message) in cases {
-            let e = Mapping::from_json(text).unwrap_err();
-            assert!(e.contains(message), "{text}: {e}");
-        }
-    }
-
-    #[test]
-    fn main_is_renamed_as_a_whole_word_only() {
-        let s = wrap_vertex(
-            "#version 120\n// main\nvoid main() { float mainly = 1.0; }\n",
-            120,
-            false,
-        );
-        assert!(s.contains("// glcheck_user_main\nvoid glcheck_user_main() { float mainly"));
-        assert!(s.contains("attribute vec4 glcheck_pixel;"));
-        let es3 = wrap_vertex("#version 300 es\nvoid main(){}", 300, true);
-        assert!(es3.contains("in vec4 glcheck_pixel;"));
-        assert_eq!(version_of("// x\n#version 300 es\n").0, 300);
-        assert!(version_of("#version 100\n").1);
-        assert_eq!(version_of("void main(){}").0, 110);
-    }
-
-    #[test]
-    fn uniform_names() {
-        assert!(is_uniform_name("u_lights[3].position"));
-        assert!(is_uniform_name("a.b.c"));
-        assert!(!is_uniform_name("u[x]"));
-        assert!(!is_uniform_name("gl_Foo"));
-        assert!(!is_uniform_name("u[]"));
-        let mut m = BTreeMap::new();
-        m.insert("u_e".to_string(), GL_BOOL);
-        assert_eq!(lookup(&m, "u_e[5]"), Some(GL_BOOL));
-        assert_eq!(lookup(&m, "u_f[5]"), None);
-    }
-}
-
 /// The class names of a shader's deviations: the output stream and the channels.
 const SHADER_CLASSES: [[&str; 2]; 6] = [
     ["colors.rgb", "colors.alpha"],
@@ -1082,10 +1029,7 @@ impl ShaderSubject {
 }
 
 impl crate::campaign::Subject for ShaderSubject {
-    fn outputs(
-        &mut self,
-        scene: &Scene,
-    ) -> Result<(Vec<(gl_lighting::ColorOutput, Vec<Vec4>)>, usize), String> {
+    fn outputs(&mut self, scene: &Scene) -> Result<(crate::campaign::Outputs, usize), String> {
         Ok((crate::draw::streams(&self.shade(scene)?), 0))
     }
 
@@ -1205,4 +1149,103 @@ fn one_scene(
     let report = gl_lighting::verify::compare_shade_output(scene, &output);
     print!("{report}");
     Ok(report.passed())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mapping_errors_name_the_field() {
+        let ok = r#"{"attributes": {"position": "a_pos", "normal": "a_n"},
+                     "varyings": {"front_primary": "v_c"},
+                     "uniforms": {"light_position": "u_light[{i}].position", "two_side": "u_two"}}"#;
+        let m = Mapping::from_json(ok).unwrap();
+        assert_eq!(m.uniforms["light_position"], "u_light[{i}].position");
+        let cases = [
+            (
+                r#"{"attributes": {"position": "a", "normal": "b"}}"#,
+                "varyings.front_primary: missing",
+            ),
+            (
+                r#"{"attributes": {"normal": "b"}, "varyings": {"front_primary": "c"}}"#,
+                "attributes.position: missing",
+            ),
+            (
+                r#"{"uniforms": {"light_pos": "x{i}"}}"#,
+                "uniforms.light_pos: unknown key",
+            ),
+            (
+                r#"{"uniforms": {"light_position": "u_pos"}}"#,
+                "needs `{i}`",
+            ),
+            (
+                r#"{"uniforms": {"two_side": "u[{i}]"}}"#,
+                "is not per light",
+            ),
+            (
+                r#"{"uniforms": {"two_side": "2u"}}"#,
+                "`2u` is not a GLSL name",
+            ),
+            (
+                r#"{"uniforms": {"two_side": 3}}"#,
+                "uniforms.two_side: `3` is not a string",
+            ),
+            (r#"{"colors": {}}"#, "unknown section `colors`"),
+            (r#"[1]"#, "must be a JSON object"),
+            (r#"{"#, "not JSON"),
+        ];
+        for (text, message) in cases {
+            let e = Mapping::from_json(text).unwrap_err();
+            assert!(e.contains(message), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn main_is_renamed_as_a_whole_word_only() {
+        let s = wrap_vertex(
+            "#version 120\n// main\nvoid main() { float mainly = 1.0; }\n",
+            120,
+            false,
+        );
+        assert!(s.contains("// glcheck_user_main\nvoid glcheck_user_main() { float mainly"));
+        assert!(s.contains("attribute vec4 glcheck_pixel;"));
+        let es3 = wrap_vertex("#version 300 es\nvoid main(){}", 300, true);
+        assert!(es3.contains("in vec4 glcheck_pixel;"));
+        assert_eq!(version_of("// x\n#version 300 es\n").0, 300);
+        assert!(version_of("#version 100\n").1);
+        assert_eq!(version_of("void main(){}").0, 110);
+    }
+
+    #[test]
+    fn the_documented_uniforms_are_the_ones_set() {
+        let documented: Vec<String> = BUILTIN_UNIFORMS
+            .iter()
+            .map(|(n, _, _)| n.replace("[8]", "[{i}]"))
+            .collect();
+        for (_, name) in BUILTIN_KEYS {
+            assert!(
+                documented.iter().any(|d| d == name),
+                "{name} is not documented"
+            );
+        }
+        assert_eq!(
+            documented.len(),
+            BUILTIN_KEYS.len() + 1,
+            "glcheck_pixel aside"
+        );
+    }
+
+    #[test]
+    fn uniform_names() {
+        assert!(is_uniform_name("u_lights[3].position"));
+        assert!(is_uniform_name("a.b.c"));
+        assert!(!is_uniform_name("u[x]"));
+        assert!(!is_uniform_name("gl_Foo"));
+        assert!(!is_uniform_name("u[]"));
+        let mut m = BTreeMap::new();
+        m.insert("u_e".to_string(), GL_BOOL);
+        assert_eq!(lookup(&m, "u_e[5]"), Some(GL_BOOL));
+        assert_eq!(lookup(&m, "u_f[5]"), None);
+    }
 }

@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{allow_no_osmesa, glcheck, shout};
+use common::{glcheck, skip_without_osmesa};
 
 /// Seeds 1..=100, 64 vertices each: every class shows on both drivers.
 const SCENES: &str = "100";
@@ -19,10 +19,10 @@ fn expected(driver: &str) -> &'static str {
     match driver {
         // softpipe computes 0^0 as 1, as the reference does.
         "softpipe" => {
-            "back-color-material,point-at-eye,point-at-light,secondary-alpha,shininess-0-exponent-n.VP"
+            "back-color-material,point-at-eye,point-at-light,secondary-alpha,shininess-0-exponent-n.VP,specular-power-saturation"
         }
         _ => {
-            "back-color-material,point-at-eye,point-at-light,secondary-alpha,shininess-0-exponent-n.VP,zero-to-the-zero-specular"
+            "back-color-material,point-at-eye,point-at-light,secondary-alpha,shininess-0-exponent-n.VP,specular-power-saturation,zero-to-the-zero-specular"
         }
     }
 }
@@ -32,21 +32,11 @@ fn run(driver: &str) -> Option<String> {
         &["campaign-driver", "--seed", "1", "--scenes", SCENES],
         driver,
     );
+    if skip_without_osmesa(&out, &format!("Mesa's lighting ({driver})")) {
+        return None;
+    }
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    if stderr.contains("cannot load OSMesa") {
-        let banner = format!(
-            "\n{0}\n!!! OSMesa IS NOT INSTALLED: Mesa's lighting was NOT verified ({driver}).\n\
-             !!! {1}\n!!! Install libosmesa6 (Debian/Ubuntu), or set GL_LIGHTING_ALLOW_NO_OSMESA=1.\n{0}\n",
-            "!".repeat(78),
-            stderr.trim()
-        );
-        shout(&banner);
-        if allow_no_osmesa() {
-            return None;
-        }
-        panic!("{banner}");
-    }
     assert!(
         out.status.success(),
         "{driver}: glcheck failed ({}):\n{stdout}\n{stderr}",
@@ -86,23 +76,15 @@ fn each_minimal_scene_reproduces_its_deviation() {
         .map(|e| e.expect("entry").path())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 6, "{names:?}");
+    assert_eq!(names.len(), 7, "{names:?}");
     for path in names {
         let class = path.file_stem().unwrap().to_string_lossy().into_owned();
         for driver in ["llvmpipe", "softpipe"] {
             let out = glcheck(&["scene", path.to_str().expect("a UTF-8 path")], driver);
-            let stderr = String::from_utf8_lossy(&out.stderr);
-            if stderr.contains("cannot load OSMesa") {
-                shout(&format!(
-                    "\n!!! OSMesa IS NOT INSTALLED: the minimal scenes were NOT run: {stderr}"
-                ));
-                assert!(
-                    allow_no_osmesa(),
-                    "OSMesa is missing and could not be installed: install libosmesa6 or set \
-                     GL_LIGHTING_ALLOW_NO_OSMESA=1"
-                );
+            if skip_without_osmesa(&out, "the minimal scenes") {
                 return;
             }
+            let stderr = String::from_utf8_lossy(&out.stderr);
             let expect = if class == "zero-to-the-zero-specular" && driver == "softpipe" {
                 0
             } else {

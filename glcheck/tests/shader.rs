@@ -2,9 +2,13 @@
 //! `shaders/fixed_function.vert`: the reference shader must pass on llvmpipe and softpipe
 //! (built-in state, and its GLSL ES port through a mapping file), and every mutant, a
 //! mistake fixed-function emulations are known to make, must be caught (exit 1) with a
-//! minimal scene printed. One mutant, the exclusive cone edge, is accepted on purpose: the
-//! verify rules accept either side of a step within 1e-6 of it, and only t = cos(cutoff)
-//! exactly tells the two apart.
+//! minimal scene printed. One mutant, the exclusive cone edge, is accepted on purpose: it
+//! differs from the reference only where t = cos(cutoff) exactly, and the verify rules accept
+//! either side of the cone within `STEP_EPSILON` (1e-6) of its edge, because float32
+//! implementations round t and cos(cutoff) differently (the unmutated shader itself lands
+//! on the other side there; Mesa's own fixed-function program tests the edge strictly). The
+//! test requires the campaign to reach the edge: the mutant has more values accepted at the
+//! cone than the reference shader on the same scenes.
 //!
 //! Sized for CI: 100 scenes of 64 vertices per driver for the shipped shaders, 20 for each
 //! mutant on llvmpipe (the shader's mistakes do not depend on the driver).
@@ -126,6 +130,20 @@ fn text(out: &std::process::Output) -> String {
     )
 }
 
+/// The number of values the run accepted at the spot cone's edge (its "accepted at a step"
+/// line).
+fn accepted_at_cone(out: &std::process::Output) -> usize {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("accepted at a step: "))
+        .and_then(|l| {
+            l.split(", ")
+                .find_map(|s| s.strip_suffix(" at the spot cone boundary"))
+        })
+        .and_then(|k| k.parse().ok())
+        .unwrap_or(0)
+}
+
 fn classes(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout)
         .lines()
@@ -173,6 +191,12 @@ fn every_mutant_is_caught_with_a_minimal_scene() {
     let source = std::fs::read_to_string(SHADER).expect("the shader");
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("glcheck-mutants");
     std::fs::create_dir_all(&dir).expect("a scratch directory");
+    let campaign = ["--driver", "llvmpipe", "--scenes", "20"];
+    let reference = glcheck(&[&["shader", SHADER][..], &campaign].concat(), "llvmpipe");
+    if skip_without_osmesa(&reference, "the mutants") {
+        return;
+    }
+    assert_eq!(reference.status.code(), Some(0), "{}", text(&reference));
     let mut caught = 0;
     for (k, (name, from, to)) in MUTANTS.iter().enumerate() {
         assert_eq!(
@@ -183,16 +207,15 @@ fn every_mutant_is_caught_with_a_minimal_scene() {
         let path = dir.join(format!("mutant-{k}.vert"));
         std::fs::write(&path, source.replacen(from, to, 1)).expect("the mutant");
         let path = path.to_str().expect("a UTF-8 path");
-        let out = glcheck(
-            &["shader", path, "--driver", "llvmpipe", "--scenes", "20"],
-            "llvmpipe",
-        );
-        if skip_without_osmesa(&out, "the mutants") {
-            return;
-        }
+        let out = glcheck(&[&["shader", path][..], &campaign].concat(), "llvmpipe");
         let all = text(&out);
         if name.contains("(accepted") {
             assert_eq!(out.status.code(), Some(0), "`{name}` is a step:\n{all}");
+            assert!(
+                accepted_at_cone(&out) > accepted_at_cone(&reference),
+                "`{name}` must show at the cone's edge:\n{all}\nthe reference shader:\n{}",
+                text(&reference)
+            );
             continue;
         }
         assert_eq!(
@@ -276,4 +299,25 @@ fn bad_mappings_exit_2_naming_the_field() {
         assert_eq!(out.status.code(), Some(2), "{all}");
         assert!(all.contains(message), "expected `{message}`:\n{all}");
     }
+}
+
+#[test]
+fn a_misspelt_glcheck_uniform_exits_2() {
+    let source = std::fs::read_to_string(SHADER).expect("the shader");
+    let misspelt = source.replace("glcheck_two_side", "glcheck_two_sided");
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("misspelt.vert");
+    std::fs::write(&path, misspelt).expect("the file");
+    let out = glcheck(
+        &["shader", path.to_str().unwrap(), "random", "1"],
+        "softpipe",
+    );
+    if skip_without_osmesa(&out, "the misspelt uniform") {
+        return;
+    }
+    let all = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{all}");
+    assert!(
+        all.contains("`glcheck_two_sided` is not one of glcheck's uniforms"),
+        "{all}"
+    );
 }

@@ -241,8 +241,8 @@ impl Target<'_> {
     #[must_use]
     pub fn reborrow(&mut self) -> Target<'_> {
         match self {
-            Target::Vec4(s) => Target::Vec4(&mut **s),
-            Target::Rgba8(s) => Target::Rgba8(&mut **s),
+            Target::Vec4(s) => Target::Vec4(s),
+            Target::Rgba8(s) => Target::Rgba8(s),
             Target::Soa(s) => Target::Soa(s.reborrow()),
             Target::Strided(s) => Target::Strided(s.reborrow()),
             Target::Custom(t) => Target::Custom(&mut **t),

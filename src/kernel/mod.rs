@@ -723,7 +723,11 @@ impl Prepared {
     }
 
     /// The accumulated colors of one group of points, all faces. Inlined into the driver
-    /// pass, so unread colors are never stored.
+    /// pass, so unread colors are never stored: left a call, it would be compiled without
+    /// the backend's target features and run every lane operation as a call (60x slower,
+    /// measured). The inlining depends only on this crate's own opt-level: every caller
+    /// of the kernel is compiled here, so a user's build settings never reach it.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
         p: &Points<L>,

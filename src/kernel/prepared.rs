@@ -40,6 +40,10 @@ const INLINE_LIGHTS: usize = 8;
 /// of eight prepared lights, 1.4 KB, is too large for the allocator's fast path); more in
 /// a `Vec`.
 #[derive(Clone)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "the inline variant is the point: no allocation for up to eight lights"
+)]
 pub(crate) enum PreparedLights {
     Inline {
         len: usize,

@@ -9,7 +9,7 @@ use gl_lighting::glam::{Mat4, Quat, Vec3, Vec3A, Vec4};
 use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
 use gl_lighting::transform::{Transform, TransformState, VertexOutputs};
 use gl_lighting::{
-    AosPoints, BatchColors, ColorOutput, Outputs, PointBatch, PointSource, ShadeError, Shader,
+    AosPoints, AsSource, BatchColors, ColorOutput, Outputs, PointBatch, ShadeError, Shader,
     SoaColorsMut, SoaPoints, Vertex, reference, rgba8, transform,
 };
 
@@ -430,7 +430,7 @@ const TARGETS: [&str; 4] = ["vec4", "rgba8", "soa", "outputs2"];
 
 /// `Shader::shade` (or, through the transform, `Shader::shade_object`) from `points` into
 /// the built-in target `target`.
-fn generic<'a, P: PointSource + ?Sized>(
+fn generic<'a, P: AsSource + ?Sized>(
     data: &'a Data,
     space: Space,
     source: &str,
@@ -478,7 +478,7 @@ fn generic<'a, P: PointSource + ?Sized>(
 }
 
 /// `Shader::shade` (or `shade_object`) from `points` into every built-in target.
-fn generic_all<'a, P: PointSource + ?Sized>(
+fn generic_all<'a, P: AsSource + ?Sized>(
     cases: &mut Vec<Case<'a>>,
     data: &'a Data,
     space: Space,
@@ -611,7 +611,7 @@ pub fn all<'a>(data: &'a Data, holder: &'a Sources<'a>) -> Vec<Case<'a>> {
             shader.shade_par(&data.vertices[..], &mut o.0[..])
         }),
         case("shade_par(soa->soa)@main", eye, soa_colors(), move |o| {
-            shader.shade_par(&holder.soa, o.target())
+            shader.shade_par(&holder.soa, &mut o.target())
         }),
         case(
             "shade_par(aos<Vec3>->rgba8)@main",
