@@ -4,9 +4,10 @@
 //! The parent (`glcheck campaign`) runs one child per driver (`campaign-driver`), because
 //! Mesa picks the driver from `GALLIUM_DRIVER` when the library loads. A child renders the
 //! random scenes of consecutive seeds (every fourth with edge-case ranges: exponents and
-//! shininess at their limits), checks each value with `verify::check_colors`, and names
+//! shininess at their limits; each then nudged onto GL's boundaries by
+//! [`crate::boundary::weight`]), checks each value with `verify::check_colors`, and names
 //! what every value outside the rules has in common with the others of its class
-//! ([`classify`]). For the first occurrence of each class it shrinks the scene: only that
+//! ([`classify`]); the values accepted at a step are counted and printed too. For the first occurrence of each class it shrinks the scene: only that
 //! vertex, then every light and light-model feature that can go while the same class still
 //! fails through Mesa. The reproducer is printed as a scene file, so that
 //! `glcheck scene FILE` shows it again.

@@ -3,7 +3,8 @@
 //! The library is opened with `dlopen` (through `libloading`) and every GL function comes
 //! from `OSMesaGetProcAddress`, so the workspace builds and its tests run on a machine
 //! without Mesa: [`Gl::load`] then returns an error that says what is missing. This module
-//! and `draw.rs` hold all of the tool's `unsafe` code.
+//! holds the loading; the GL calls (the rest of the `unsafe` code) are in `draw.rs`,
+//! `shader.rs` and `bench.rs`.
 
 use core::ffi::{c_char, c_int, c_uint, c_void};
 use std::ffi::CStr;
@@ -258,7 +259,7 @@ impl Gl {
                 // SAFETY: loading libOSMesa runs its initializers, which have no
                 // preconditions on our side; nothing else in this process loads GL.
                 match unsafe { libloading::Library::new(n) } {
-                    Ok(l) => Some(l),
+                    Ok(l) => Some((n, l)),
                     Err(e) => {
                         errors.push(format!("{n}: {e}"));
                         None
@@ -266,6 +267,16 @@ impl Gl {
                 }
             })
             .ok_or_else(|| format!("cannot load OSMesa ({})", errors.join("; ")))?;
+        let (name, lib) = lib;
+        // A second handle, never closed, keeps Mesa mapped until the process exits: Mesa
+        // leaves allocations alive at exit, and LeakSanitizer (AddressSanitizer builds)
+        // reads the stacks of leaks after `Gl` is dropped; with the library unmapped their
+        // frames are `<unknown module>` and `lsan.supp` cannot tell Mesa's leaks from ours.
+        // A handle is no heap memory, and unmapping Mesa at exit gains nothing.
+        // SAFETY: the same library, already loaded: dlopen only counts it again.
+        if let Ok(again) = unsafe { libloading::Library::new(name) } {
+            std::mem::forget(again);
+        }
         // SAFETY: the symbols are OSMesa's documented entry points (osmesa.h) with these
         // signatures; the copies do not outlive `lib`, which `Gl` owns.
         let (create, make_current, destroy, get) = unsafe {

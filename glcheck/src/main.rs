@@ -8,6 +8,8 @@
 //! glcheck campaign [--scenes N] [--seed S] [--vertices N] [--drivers llvmpipe,softpipe]
 //! glcheck campaign-driver [--scenes N] [--seed S] [--vertices N] [--dump 1]
 //! glcheck bench [--n N] [--driver D] [--repeat R]
+//! glcheck shader VERTEX.glsl [--mapping MAP.json] [--scenes N] [--seed S] [--vertices N] [--driver D]
+//! glcheck shader VERTEX.glsl [--mapping MAP.json] scene SCENE.json|random SEED [-o OUT.json] [--driver D]
 //! ```
 //!
 //! `scene` and `random` draw every vertex through fixed-function lighting (see `draw.rs`
@@ -16,8 +18,10 @@
 //! included). `campaign` runs many random scenes on each driver, each in a child process
 //! (the driver is chosen when the library loads), and prints every systematic deviation
 //! with a minimal scene that reproduces it; `campaign-driver` is one such child, on the
-//! driver `GALLIUM_DRIVER` names (`--dump 1` prints every vertex no class explains). `bench` times Mesa's fixed-function lighting on
-//! the benchmark scenarios. All FFI is in `gl.rs` and `draw.rs`.
+//! driver `GALLIUM_DRIVER` names (`--dump 1` prints every vertex no class explains). `bench`
+//! times Mesa's fixed-function lighting on the benchmark scenarios. `shader` judges a user's
+//! fixed-function emulation shader the same way (`shader.rs`). The FFI is in `gl.rs` (the
+//! loader) and the GL calls of `draw.rs`, `shader.rs` and `bench.rs`.
 
 mod bench;
 mod boundary;

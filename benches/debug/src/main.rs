@@ -16,12 +16,12 @@
 //!   machine-readable line per driver: `probe<TAB>name<TAB>cpu<TAB>wall<TAB>status`, in ns
 //!   per point.
 //!
-//! Two times are taken per repetition: the CPU time of all of the process's threads (on
-//! Linux, from `/proc/self/task/*/schedstat`: time on a CPU, in nanoseconds), which a busy
+//! Two times are taken per repetition: the CPU time of all of the process's threads
+//! (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`: time on a CPU, in nanoseconds), which a busy
 //! machine's other processes hardly change, and the wall time. For a single-threaded driver
 //! the CPU time is its time alone on a core; for `shade_par` it is the work of all threads,
-//! and the wall time is the one that shows the speed-up. Where `/proc` is missing, the CPU
-//! column is the wall time.
+//! and the wall time is the one that shows the speed-up. Where that clock is missing, the
+//! CPU column is the wall time.
 //! - `--check`: every driver once, on a thread with a 2 MiB stack (rayon's pool too), with
 //!   the output check, and no timing.
 //! - `--jobs N`: run N drivers at once (default 1), each in its own process. The CPU times
@@ -143,20 +143,18 @@ impl Outcome {
     }
 }
 
-/// The CPU time all of this process's threads have used so far, in nanoseconds: the sum of
-/// the first field of Linux's `/proc/self/task/*/schedstat`. `None` where that is not
-/// available. (A thread that has exited is no longer counted; the probe's timed work runs
-/// on threads that stay: the main thread and the rayon pools.)
+/// The CPU time all of this process's threads have used so far, in nanoseconds
+/// (`CLOCK_PROCESS_CPUTIME_ID`), or `None` where that clock is not available. Unlike the
+/// per-thread `schedstat` files, which show a running thread's time only as of its last
+/// tick, it counts the running threads up to the moment it is read.
 fn process_cpu_ns() -> Option<u64> {
-    let mut total = 0;
-    for entry in std::fs::read_dir("/proc/self/task").ok()? {
-        let path = entry.ok()?.path().join("schedstat");
-        // A thread may end between the listing and the read: it has nothing to add.
-        if let Ok(stat) = std::fs::read_to_string(path) {
-            total += stat.split_whitespace().next()?.parse::<u64>().ok()?;
-        }
-    }
-    Some(total)
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec; the call writes only it.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    (status == 0).then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
 }
 
 /// A point in time on both clocks.
@@ -198,7 +196,9 @@ fn best_times(
 ) -> Result<Times, String> {
     let start = Stamp::now();
     pass()?;
-    let once = start.elapsed().0.max(1e-9);
+    // The longer clock: a pass that waited for a CPU must not make the repetitions short.
+    let (cpu_once, wall_once) = start.elapsed();
+    let once = cpu_once.max(wall_once).max(1e-9);
     let iterations = (min.as_secs_f64() / once).ceil().max(1.0) as u32;
     let (mut cpu, mut wall) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..reps {
