@@ -18,6 +18,11 @@
 //! lights (to rounding) the same eye-space points with unit normals as the eye path, so the
 //! difference between the two is the front end's cost. Throughput in points.
 //!
+//! `paired/{n}` first runs `vertices` and `object_vertices` of every scenario in turn, pass
+//! after pass, and prints each one's fastest pass and the ratio of the two: on a shared
+//! machine the slow spells then hit both alike, so the ratio is steadier than that of two
+//! criterion groups timed one after the other.
+//!
 //! `GL_LIGHTING_BENCH_QUICK=1` (or criterion's `--quick`) shortens the run.
 
 use criterion::measurement::WallTime;
@@ -89,6 +94,54 @@ fn max_difference(a: &[Vec<f32>; 4], b: &[Vec<f32>; 4]) -> f32 {
         .zip(b)
         .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
         .fold(0.0, f32::max)
+}
+
+/// `paired/{N}`: `shade_vertices` and `shade_object_vertices` in turn, 200 rounds (2 with
+/// `--test`), the fastest pass of each.
+fn paired(_: &mut Criterion) {
+    let file = ScenarioFile::benchmark();
+    let mv = modelview();
+    let transform = Transform::new(&TransformState {
+        modelview: mv,
+        projection: Mat4::IDENTITY,
+        rescale_normal: true,
+    })
+    .expect("the bench modelview is invertible");
+    let eye = file.generator.vertices(N);
+    let object = to_object(mv, &eye);
+    let mut out = vec![Vec4::ZERO; N];
+    let rounds = if std::env::args().any(|a| a == "--test") {
+        2
+    } else {
+        200
+    };
+    eprintln!(
+        "paired/{N} on {} (fastest of {rounds} passes, M points/s):",
+        instruction_set()
+    );
+    for name in SCENARIOS {
+        let scenario = file.scenario(name).expect("scenario in the file");
+        let shader = Shader::new(&scenario.state).expect("the bench states are valid");
+        let (mut eye_best, mut object_best) = (Duration::MAX, Duration::MAX);
+        for _ in 0..rounds {
+            let t = std::time::Instant::now();
+            shader.shade_vertices(black_box(&eye), &mut out).unwrap();
+            eye_best = eye_best.min(t.elapsed());
+            let t = std::time::Instant::now();
+            shader
+                .shade_object_vertices(&transform, black_box(&object), &mut out)
+                .unwrap();
+            object_best = object_best.min(t.elapsed());
+        }
+        black_box(&out);
+        let rate = |d: Duration| N as f64 / d.as_secs_f64() / 1e6;
+        eprintln!(
+            "  {name:<7} vertices {:>7.1}  object_vertices {:>7.1}  object / eye {:.3}",
+            rate(eye_best),
+            rate(object_best),
+            rate(object_best) / rate(eye_best)
+        );
+    }
 }
 
 fn front_end(c: &mut Criterion) {
@@ -195,5 +248,5 @@ fn front_end(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, front_end);
+criterion_group!(benches, paired, front_end);
 criterion_main!(benches);

@@ -12,6 +12,9 @@
 #   ./run.sh                 the three setups, timed (a few minutes on 2 cores, plus builds)
 #   ./run.sh --check         only the no-crash pass: the recipe setup (unoptimized probe over
 #                            the optimized library), every driver once on 2 MiB stacks
+#   ./run.sh --rounds N      the three setups in turn, N times over (default 3), keeping
+#                            each driver's fastest time per setup: the machine's slow
+#                            spells then hit every setup alike instead of one of them
 #   ./run.sh -- ARGS         ARGS go to the probe (e.g. -- --reps 3 --min-ms 100)
 #
 # Each setup builds in its own target directory under ./target (or under
@@ -25,12 +28,14 @@ targets=${CARGO_TARGET_DIR:-$here/target}
 unset CARGO_TARGET_DIR
 
 check=false
+rounds=3
 probe_args=()
 while [[ $# -gt 0 ]]; do
     case $1 in
         --check) check=true ;;
+        --rounds) shift; rounds=${1:?--rounds needs a number} ;;
         --) shift; probe_args=("$@"); break ;;
-        -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
         *) echo "run.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
     esac
     shift
@@ -58,7 +63,7 @@ run_setup() {
     echo "== $name: built in $((SECONDS - start)) s; load: $(uptime | sed 's/.*load/load/')" >&2
     local status=0
     cargo run --quiet --target-dir "$targets/$name" "${cargo_args[@]}" -- "$@" \
-        | tee "$out/$name.txt" || status=$?
+        | tee -a "$out/$name.txt" || status=$?
     echo "== $name: ran in $((SECONDS - start)) s in all" >&2
     return "$status"
 }
@@ -73,8 +78,11 @@ grep -m1 'model name' /proc/cpuinfo || true
 echo "avx512f: $(grep -c avx512f /proc/cpuinfo || true) of $(grep -c ^processor /proc/cpuinfo) cpus"
 echo "load before: $(uptime)"
 failed=0
-for name in release recipe plain; do
-    run_setup "$name" "${probe_args[@]}" || failed=1
+for round in $(seq 1 "$rounds"); do
+    echo "== round $round of $rounds" >&2
+    for name in release recipe plain; do
+        run_setup "$name" "${probe_args[@]}" || failed=1
+    done
 done
 echo "load after: $(uptime)"
 
@@ -85,10 +93,14 @@ table() {
         { setup = FILENAME; sub(/.*\//, "", setup); sub(/\.txt$/, "", setup) }
         $1 == "probe" {
             if (!($2 in seen)) { seen[$2] = 1; order[++n] = $2 }
-            ns[setup, $2] = $col; status[setup, $2] = $5
+            # The fastest round that ran; a failure in any round is shown.
+            if ($5 != "ok") status[setup, $2] = $5
+            else if (!((setup, $2) in status)) status[setup, $2] = "ok"
+            if ($5 == "ok" && (!((setup, $2) in ns) || $col + 0 < ns[setup, $2] + 0))
+                ns[setup, $2] = $col
         }
         function cell(setup, name,    v) {
-            if (!((setup, name) in ns)) return "missing"
+            if (!((setup, name) in status)) return "missing"
             if (status[setup, name] != "ok") {
                 v = status[setup, name]; sub(/:.*/, "", v); return v
             }

@@ -541,9 +541,13 @@ pub(crate) struct Pass<'p, 'a, 't> {
 }
 
 impl Pass<'_, '_, '_> {
-    /// Loads, lights and stores one group of `count` points from `start`.
+    /// Loads, lights and stores one group of `count` points from `start`. `ONLY_COLOR`:
+    /// every sink receives [`ColorOutput::Color`], so the other outputs (and, when only
+    /// the front is stored, the back face) are compiled out of the kernel; with an output
+    /// chosen at run time, all six stay live in every group, which cost the cheap
+    /// scenarios up to half their speed (measured: dir1 1.8x slower).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn group<L: Lanes>(&self, start: usize, count: usize) {
+    fn group<L: Lanes, const ONLY_COLOR: bool>(&self, start: usize, count: usize) {
         let mut p = self
             .input
             .load::<L>(start, count, self.prepared.color_material);
@@ -554,12 +558,29 @@ impl Pass<'_, '_, '_> {
         }
         self.prepared.shade_group::<L>(
             &p,
-            StoreGroup {
+            StoreGroup::<ONLY_COLOR> {
                 sinks: self.sinks.as_slice(),
                 start,
                 count,
             },
         );
+    }
+
+    /// Full groups while they last, then the backend's smallest unit, as [`LaneTask::run`]
+    /// describes.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn rows<G: Lanes, U: Lanes, const ONLY_COLOR: bool>(&self) {
+        let mut start = self.start;
+        let width = G::BATCHES * LANES;
+        while self.end - start >= width {
+            self.group::<G, ONLY_COLOR>(start, width);
+            start += width;
+        }
+        let width = U::BATCHES * LANES;
+        while start < self.end {
+            self.group::<U, ONLY_COLOR>(start, (self.end - start).min(width));
+            start += width;
+        }
     }
 }
 
@@ -571,31 +592,36 @@ impl LaneTask for Pass<'_, '_, '_> {
     /// independent work for the core to overlap.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn run<G: Lanes, U: Lanes>(self) {
-        let mut start = self.start;
-        let width = G::BATCHES * LANES;
-        while self.end - start >= width {
-            self.group::<G>(start, width);
-            start += width;
-        }
-        let width = U::BATCHES * LANES;
-        while start < self.end {
-            self.group::<U>(start, (self.end - start).min(width));
-            start += width;
+        if self
+            .sinks
+            .as_slice()
+            .iter()
+            .all(|(which, _)| *which == ColorOutput::Color)
+        {
+            self.rows::<G, U, true>();
+        } else {
+            self.rows::<G, U, false>();
         }
     }
 }
 
-/// Stores a group's colors to every sink.
-struct StoreGroup<'s, 't> {
+/// Stores a group's colors to every sink (each of which receives [`ColorOutput::Color`]
+/// when `ONLY_COLOR`).
+struct StoreGroup<'s, 't, const ONLY_COLOR: bool> {
     sinks: &'s [(ColorOutput, Sink<'t>)],
     start: usize,
     count: usize,
 }
 
-impl Emit for StoreGroup<'_, '_> {
+impl<const ONLY_COLOR: bool> Emit for StoreGroup<'_, '_, ONLY_COLOR> {
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
         for &(which, sink) in self.sinks {
+            let which = if ONLY_COLOR {
+                ColorOutput::Color
+            } else {
+                which
+            };
             // SAFETY: the sinks hold the input's length in rows (checked by `checked`),
             // and this pass owns rows `start .. start + count` of them.
             unsafe { store(sink, self.start, self.count, colors.output(which)) };
