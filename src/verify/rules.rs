@@ -55,39 +55,39 @@ pub(super) fn finite_max(a: f32, b: f32) -> f32 {
 
 pub use crate::data::Point;
 
-/// One quantity of [`Terms`](reference::Terms).
+/// One quantity of [`Terms`](crate::reference::Terms).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Quantity {
-    /// [`FaceTerms::base`](reference::FaceTerms::base): emission + scene ambient.
+    /// [`FaceTerms::base`](crate::reference::FaceTerms::base): emission + scene ambient.
     Base,
-    /// [`FaceTerms::alpha`](reference::FaceTerms::alpha).
+    /// [`FaceTerms::alpha`](crate::reference::FaceTerms::alpha).
     Alpha,
-    /// [`LightTerms::attenuation`](reference::LightTerms::attenuation).
+    /// [`LightTerms::attenuation`](crate::reference::LightTerms::attenuation).
     Attenuation,
-    /// [`LightTerms::spot`](reference::LightTerms::spot).
+    /// [`LightTerms::spot`](crate::reference::LightTerms::spot).
     Spot,
-    /// [`LightTerms::specular_gate`](reference::LightTerms::specular_gate) (f_i).
+    /// [`LightTerms::specular_gate`](crate::reference::LightTerms::specular_gate) (f_i).
     SpecularGate,
-    /// [`LightTerms::n_dot_vp`](reference::LightTerms::n_dot_vp).
+    /// [`LightTerms::n_dot_vp`](crate::reference::LightTerms::n_dot_vp).
     NDotVp,
-    /// [`LightTerms::n_dot_h`](reference::LightTerms::n_dot_h).
+    /// [`LightTerms::n_dot_h`](crate::reference::LightTerms::n_dot_h).
     NDotH,
-    /// [`LightTerms::ambient`](reference::LightTerms::ambient).
+    /// [`LightTerms::ambient`](crate::reference::LightTerms::ambient).
     Ambient,
-    /// [`LightTerms::diffuse`](reference::LightTerms::diffuse).
+    /// [`LightTerms::diffuse`](crate::reference::LightTerms::diffuse).
     Diffuse,
-    /// [`LightTerms::specular`](reference::LightTerms::specular).
+    /// [`LightTerms::specular`](crate::reference::LightTerms::specular).
     Specular,
-    /// [`LightTerms::n_dot_vp_signed`](reference::LightTerms::n_dot_vp_signed).
+    /// [`LightTerms::n_dot_vp_signed`](crate::reference::LightTerms::n_dot_vp_signed).
     NDotVpSigned,
-    /// [`LightTerms::spot_cone_margin`](reference::LightTerms::spot_cone_margin).
+    /// [`LightTerms::spot_cone_margin`](crate::reference::LightTerms::spot_cone_margin).
     SpotConeMargin,
-    /// [`LightTerms::half_length`](reference::LightTerms::half_length).
+    /// [`LightTerms::half_length`](crate::reference::LightTerms::half_length).
     HalfLength,
 }
 
 impl Quantity {
-    /// Every quantity, in [`Terms`](reference::Terms) order.
+    /// Every quantity, in [`Terms`](crate::reference::Terms) order.
     pub const ALL: [Quantity; 13] = [
         Quantity::Base,
         Quantity::Alpha,
@@ -104,8 +104,8 @@ impl Quantity {
         Quantity::HalfLength,
     ];
 
-    /// The field name in [`FaceTerms`](reference::FaceTerms) /
-    /// [`LightTerms`](reference::LightTerms).
+    /// The field name in [`FaceTerms`](crate::reference::FaceTerms) /
+    /// [`LightTerms`](crate::reference::LightTerms).
     pub fn name(self) -> &'static str {
         match self {
             Quantity::Base => "base",
