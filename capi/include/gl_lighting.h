@@ -29,8 +29,8 @@
  * Up to GL_LIGHTING_MAX_OUTPUTS (16) outputs fill in one pass, each group of points read
  * before its colors are stored. An input stream is read anywhere from its pointer to the
  * end of its last element, the bytes between elements included; an output writes only its
- * elements. No alignment is required anywhere, and every stride is as fast as the packed
- * one.
+ * elements. No alignment is required anywhere, and every stride runs within a few percent of
+ * the packed one.
  *
  * Linking: -lgl_lighting (static: also -lpthread -ldl -lm).
  */
@@ -209,7 +209,9 @@ typedef struct GlLightingShader GlLightingShader;
  * A position and a normal are 3 floats (12 bytes), a color 4 floats (16 bytes). Strides
  * are in bytes, so the streams of an interleaved vertex struct are
  * `&v[0].position, sizeof v[0]`, `&v[0].normal, sizeof v[0]`, without copying. No
- * alignment is required, and every stride is as fast as the packed one. Every stride must
+ * alignment is required, and every stride runs within a few percent of the packed one (an
+ * odd stride whose rows cross cache lines costs the most: about 6% at 45 bytes with
+ * AVX-512). Every stride must
  * be at least its element's size (0 is rejected): elements of one stream never overlap.
  * Streams may overlap each other.
  *
