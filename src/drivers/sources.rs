@@ -338,7 +338,12 @@ pub(crate) fn extent(count: usize, stride: usize, size: usize) -> Option<usize> 
     }
 }
 
-fn check_stride(what: &'static str, stride: usize, size: usize) -> Result<(), ShadeError> {
+/// Fails when elements of `size` bytes at `stride` would overlap.
+pub(crate) fn check_stride(
+    what: &'static str,
+    stride: usize,
+    size: usize,
+) -> Result<(), ShadeError> {
     if stride < size {
         Err(ShadeError::StrideTooSmall {
             what,

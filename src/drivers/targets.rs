@@ -6,7 +6,7 @@
 //! ([`Outputs`]).
 
 use super::ShadeError;
-use super::sources::{check, extent};
+use super::sources::{check, check_stride, extent};
 use crate::data::{ColorOutput, ColorX8};
 use core::fmt;
 use core::marker::PhantomData;
@@ -117,13 +117,7 @@ impl<'a> StridedColors<'a> {
         format: ColorFormat,
     ) -> Result<Self, ShadeError> {
         let what = "colors";
-        if stride < format.size() {
-            return Err(ShadeError::StrideTooSmall {
-                what,
-                stride,
-                element: format.size(),
-            });
-        }
+        check_stride(what, stride, format.size())?;
         let needed = extent(count, stride, format.size())
             .and_then(|e| e.checked_add(offset))
             .ok_or(ShadeError::TooLarge {
@@ -165,13 +159,7 @@ impl<'a> StridedColors<'a> {
         format: ColorFormat,
     ) -> Result<Self, ShadeError> {
         let what = "colors";
-        if stride < format.size() {
-            return Err(ShadeError::StrideTooSmall {
-                what,
-                stride,
-                element: format.size(),
-            });
-        }
+        check_stride(what, stride, format.size())?;
         extent(count, stride, format.size()).ok_or(ShadeError::TooLarge {
             what,
             count,
