@@ -13,7 +13,7 @@
 use super::ShadeError;
 use super::sources::{PointSource, Source, Stream};
 use super::targets::{ColorFormat, ColorTarget, Target};
-use crate::data::{ColorOutput, ColorX8, LANES, Point, PointBatch};
+use crate::data::{ColorOutput, ColorX8, LANES, Point, PointBatch, Vertex};
 use crate::kernel::backend::{LaneTask, MAX_GROUP_BATCHES};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
@@ -46,6 +46,8 @@ pub(crate) struct Input<'a> {
 }
 
 enum InputKind<'a> {
+    /// Interleaved 24-byte vertices, read with the backend's vertex move.
+    Vertices(*const u8),
     Columns {
         position: Column<3>,
         normal: Column<3>,
@@ -75,19 +77,7 @@ impl<'a> Input<'a> {
     pub(crate) fn new(source: Source<'a>) -> Result<Self, ShadeError> {
         let n = source.len()?;
         let kind = match source {
-            Source::Vertices(v) => {
-                let records = rows(v, 24, 24);
-                InputKind::Columns {
-                    position: Column::Rows(records),
-                    normal: Column::Rows(Stream {
-                        // In bounds unless there are no vertices (then never read).
-                        ptr: records.ptr.wrapping_add(12),
-                        tail: 12,
-                        ..records
-                    }),
-                    color: None,
-                }
-            }
+            Source::Vertices(v) => InputKind::Vertices(v.as_ptr().cast()),
             Source::Aos(p) => InputKind::Columns {
                 position: Column::Rows(rows(p.position, 12, 12)),
                 normal: Column::Rows(rows(p.normal, 12, 12)),
@@ -126,6 +116,42 @@ impl<'a> Input<'a> {
         debug_assert!(count <= L::BATCHES * LANES && start + count <= self.n);
         let pad = Point::PADDING;
         match &self.kind {
+            &InputKind::Vertices(records) => {
+                let [px, py, pz, nx, ny, nz] = if count == L::BATCHES * LANES {
+                    // SAFETY: vertices `start .. start + count` are below `n`, the length
+                    // of the slice `records` comes from.
+                    unsafe { L::load_vertices(records.add(24 * start)) }
+                } else {
+                    let mut buffer = [Vertex {
+                        position: pad.position.to_array(),
+                        normal: pad.normal.to_array(),
+                    }; MAX_GROUP];
+                    // SAFETY: as above for the `count` vertices read; the buffer holds
+                    // `MAX_GROUP` >= width vertices and is not the source.
+                    unsafe {
+                        ptr::copy_nonoverlapping(
+                            records.add(24 * start),
+                            buffer.as_mut_ptr().cast::<u8>(),
+                            24 * count,
+                        );
+                        L::load_vertices(buffer.as_ptr().cast())
+                    }
+                };
+                Points {
+                    position: V3 {
+                        x: px,
+                        y: py,
+                        z: pz,
+                    },
+                    normal: V3 {
+                        x: nx,
+                        y: ny,
+                        z: nz,
+                    },
+                    rgb: splat3(pad.color.truncate()),
+                    alpha: L::splat(pad.color.w),
+                }
+            }
             InputKind::Columns {
                 position,
                 normal,
@@ -616,6 +642,19 @@ struct StoreGroup<'s, 't, const ONLY_COLOR: bool> {
 impl<const ONLY_COLOR: bool> Emit for StoreGroup<'_, '_, ONLY_COLOR> {
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
+        // One sink, the common case, outside the loop: in a loop LLVM hoists the moves of
+        // every sink kind (each a transpose of the colors) out of it and spills them, all
+        // for the one that runs (measured: dir1 at 0.6x).
+        if let [(which, sink)] = *self.sinks {
+            let which = if ONLY_COLOR {
+                ColorOutput::Color
+            } else {
+                which
+            };
+            // SAFETY: as below.
+            unsafe { store(sink, self.start, self.count, colors.output(which)) };
+            return;
+        }
         for &(which, sink) in self.sinks {
             let which = if ONLY_COLOR {
                 ColorOutput::Color

@@ -73,6 +73,17 @@ pub(crate) trait Lanes:
     /// For every lane i, the 16 bytes at `ptr + i * stride` are readable.
     unsafe fn load4(ptr: *const u8, stride: usize) -> [Self; 4];
 
+    /// Lane i (of `8 * BATCHES`) from the interleaved 24-byte vertex (px, py, pz, nx, ny,
+    /// nz) at `ptr + 24 * i`, unaligned, as its six components. The `[Vertex]` layout has
+    /// a move of its own: one pass over the records, against two `load4`s at stride 24,
+    /// which read every vertex twice and transpose twice (measured: 8 more instructions
+    /// per point, a quarter of dir1's).
+    ///
+    /// # Safety
+    ///
+    /// The `24 * 8 * BATCHES` bytes at `ptr` are readable.
+    unsafe fn load_vertices(ptr: *const u8) -> [Self; 6];
+
     /// `8 * BATCHES` consecutive floats from `ptr`, unaligned.
     ///
     /// # Safety
@@ -203,6 +214,20 @@ impl Lanes for f32x8 {
             f32x8::from(rows.map(|r| r[2])),
             f32x8::from(rows.map(|r| r[3])),
         ]
+    }
+
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn load_vertices(ptr: *const u8) -> [f32x8; 6] {
+        // SAFETY: the caller's guarantee: 24 readable bytes at each `ptr + 24 * i`; any
+        // bits are a valid f32, and the read is unaligned.
+        let rows: [[f32; 6]; 8] = core::array::from_fn(|i| unsafe {
+            ptr.add(24 * i).cast::<[f32; 6]>().read_unaligned()
+        });
+        // Each vertex as a row (px, py, pz, nx, ny, nz, 0, 0), then an 8 x 8 transpose.
+        let [px, py, pz, nx, ny, nz, _, _] = f32x8::transpose(
+            rows.map(|[a, b, c, d, e, f]| f32x8::from([a, b, c, d, e, f, 0.0, 0.0])),
+        );
+        [px, py, pz, nx, ny, nz]
     }
 
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
@@ -347,6 +372,24 @@ impl<L: Lanes> Lanes for Pair<L> {
             (L::load4(ptr, stride), L::load4(high, stride))
         };
         [Pair(a, e), Pair(b, f), Pair(c, g), Pair(d, h)]
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn load_vertices(ptr: *const u8) -> [Self; 6] {
+        // SAFETY: the caller's guarantee covers both halves' vertices.
+        let ([a, b, c, d, e, f], [g, h, i, j, k, l]) = unsafe {
+            (
+                L::load_vertices(ptr),
+                L::load_vertices(ptr.add(24 * 8 * L::BATCHES)),
+            )
+        };
+        [
+            Pair(a, g),
+            Pair(b, h),
+            Pair(c, i),
+            Pair(d, j),
+            Pair(e, k),
+            Pair(f, l),
+        ]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     unsafe fn load_planar(ptr: *const f32) -> Self {

@@ -154,6 +154,12 @@ impl Lanes for Avx2 {
         [Avx2(x), Avx2(y), Avx2(z), Avx2(w)]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn load_vertices(ptr: *const u8) -> [Self; 6] {
+        // SAFETY: the caller's guarantee.
+        let [a, b, c, d, e, f] = unsafe { load_vertices(ptr) };
+        [Avx2(a), Avx2(b), Avx2(c), Avx2(d), Avx2(e), Avx2(f)]
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     unsafe fn load_planar(ptr: *const f32) -> Self {
         // SAFETY: AVX is available (module invariant); the caller's guarantee: 8 readable
         // floats at `ptr`, loaded unaligned.
@@ -207,6 +213,67 @@ pub(super) unsafe fn load4(ptr: *const u8, stride: usize) -> [__m256; 4] {
             _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)),
             _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)),
             _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)),
+        ]
+    }
+}
+
+/// Eight interleaved vertices (24 bytes each) as their six components, with vertex i in
+/// the low 128-bit half and i + 4 in the high one, so that in-half 4 x 4 transposes finish
+/// the job: a 16-byte load of (px, py, pz, nx) and an 8-byte load of (ny, nz) per vertex,
+/// and 12 shuffles.
+///
+/// # Safety
+///
+/// AVX is available (module invariant) and the 192 bytes at `ptr` are readable.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+pub(super) unsafe fn load_vertices(ptr: *const u8) -> [__m256; 6] {
+    // SAFETY: the caller's guarantee: the 16-byte loads read floats 6i .. 6i + 4 and the
+    // 8-byte loads floats 6i + 4 .. 6i + 6 (i < 8), all inside the 48 floats at `ptr`;
+    // both forms are unaligned.
+    unsafe {
+        let f = ptr.cast::<f32>();
+        let head = |i: usize| (f.add(6 * (i + 4)), f.add(6 * i));
+        let tail = |i: usize| {
+            (
+                f.add(6 * (i + 4) + 4).cast::<__m128i>(),
+                f.add(6 * i + 4).cast::<__m128i>(),
+            )
+        };
+        let (h0, h1, h2, h3) = (head(0), head(1), head(2), head(3));
+        let a0 = _mm256_loadu2_m128(h0.0, h0.1);
+        let a1 = _mm256_loadu2_m128(h1.0, h1.1);
+        let a2 = _mm256_loadu2_m128(h2.0, h2.1);
+        let a3 = _mm256_loadu2_m128(h3.0, h3.1);
+        let (t0, t1, t2, t3) = (tail(0), tail(1), tail(2), tail(3));
+        let b0 = _mm256_set_m128(
+            _mm_castsi128_ps(_mm_loadu_si64(t0.0.cast())),
+            _mm_castsi128_ps(_mm_loadu_si64(t0.1.cast())),
+        );
+        let b1 = _mm256_set_m128(
+            _mm_castsi128_ps(_mm_loadu_si64(t1.0.cast())),
+            _mm_castsi128_ps(_mm_loadu_si64(t1.1.cast())),
+        );
+        let b2 = _mm256_set_m128(
+            _mm_castsi128_ps(_mm_loadu_si64(t2.0.cast())),
+            _mm_castsi128_ps(_mm_loadu_si64(t2.1.cast())),
+        );
+        let b3 = _mm256_set_m128(
+            _mm_castsi128_ps(_mm_loadu_si64(t3.0.cast())),
+            _mm_castsi128_ps(_mm_loadu_si64(t3.1.cast())),
+        );
+        let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(a0, a1));
+        let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(a0, a1));
+        let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(a2, a3));
+        let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(a2, a3));
+        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(b0, b1));
+        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(b2, b3));
+        [
+            _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)),
+            _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)),
+            _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1)),
+            _mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1)),
         ]
     }
 }

@@ -208,6 +208,24 @@ impl Lanes for Avx512 {
         ]
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    unsafe fn load_vertices(ptr: *const u8) -> [Self; 6] {
+        // SAFETY: the caller's guarantee covers vertices 0 .. 16, the halves' 0 .. 8.
+        let (low, high) = unsafe {
+            (
+                avx2::load_vertices(ptr),
+                avx2::load_vertices(ptr.add(24 * 8)),
+            )
+        };
+        [
+            join(low[0], high[0]),
+            join(low[1], high[1]),
+            join(low[2], high[2]),
+            join(low[3], high[3]),
+            join(low[4], high[4]),
+            join(low[5], high[5]),
+        ]
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     unsafe fn load_planar(ptr: *const f32) -> Self {
         // SAFETY: AVX-512F is available (module invariant); the caller's guarantee: 16
         // readable floats at `ptr`, loaded unaligned.

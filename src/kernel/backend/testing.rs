@@ -350,9 +350,9 @@ pub(super) fn check_math<L: Lanes>() {
     }
 }
 
-/// The layout moves of `L` (`Lanes::load_vertices`, `store_vec4s`, `store_rgba8`) against
-/// plain scalar code, bit for bit, on edge values, RGBA8 rounding boundaries and random bit
-/// patterns.
+/// The layout moves of `L` (`load4`, `load_vertices`, `load_planar`, `store4`,
+/// `store_rgba8`) against plain scalar code, bit for bit, on edge values, RGBA8 rounding
+/// boundaries and random bit patterns.
 #[inline(always)]
 pub(super) fn check_layout_moves<L: Lanes>() {
     let mut values = edges();
@@ -407,6 +407,27 @@ pub(super) fn check_layout_moves<L: Lanes>() {
                         same(got, want),
                         "load4, stride {stride}: component {k} lane {i}: {got:?} for {want:?}"
                     );
+                }
+            }
+            if stride == 24 {
+                // Exactly the vertices' bytes, so that a read past them is caught under
+                // AddressSanitizer.
+                let vertices: Vec<u8> = bytes[..offset + (width - 1) * 24 + 16]
+                    .iter()
+                    .copied()
+                    .chain((0..8).map(|k| next().to_ne_bytes()[k % 4]))
+                    .collect();
+                // SAFETY: the `24 * width` bytes from `offset` are inside `vertices`.
+                let got = unsafe { L::load_vertices(vertices[offset..].as_ptr()) };
+                for i in 0..width {
+                    for (k, lanes) in got.iter().enumerate() {
+                        let want = float_at(&vertices, offset + i * 24 + 4 * k);
+                        let got = lanes.batch(i / 8).as_array()[i % 8];
+                        assert!(
+                            same(got, want),
+                            "load_vertices: component {k} lane {i}: {got:?} for {want:?}"
+                        );
+                    }
                 }
             }
             // SAFETY: `width` floats from `offset` are inside `bytes`.
