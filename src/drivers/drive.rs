@@ -40,11 +40,13 @@ enum Column<const N: usize> {
 }
 
 /// A validated input: `n` points as columns, or a user's source.
+#[derive(Clone, Copy)]
 pub(crate) struct Input<'a> {
     n: usize,
     kind: InputKind<'a>,
 }
 
+#[derive(Clone, Copy)]
 enum InputKind<'a> {
     /// Interleaved 24-byte vertices, read with the backend's vertex move.
     Vertices(*const u8),
@@ -566,17 +568,21 @@ pub(crate) struct Pass<'p, 'a, 't> {
     pub(crate) end: usize,
 }
 
-impl Pass<'_, '_, '_> {
+impl<'t> Pass<'_, '_, 't> {
     /// Loads, lights and stores one group of `count` points from `start`. `ONLY_COLOR`:
     /// every sink receives [`ColorOutput::Color`], so the other outputs (and, when only
     /// the front is stored, the back face) are compiled out of the kernel; with an output
     /// chosen at run time, all six stay live in every group, which cost the cheap
     /// scenarios up to half their speed (measured: dir1 1.8x slower).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn group<L: Lanes, const ONLY_COLOR: bool>(&self, start: usize, count: usize) {
-        let mut p = self
-            .input
-            .load::<L>(start, count, self.prepared.color_material);
+    fn group<L: Lanes, const ONLY_COLOR: bool>(
+        &self,
+        input: &Input<'_>,
+        single: Option<(ColorOutput, Sink<'t>)>,
+        start: usize,
+        count: usize,
+    ) {
+        let mut p = input.load::<L>(start, count, self.prepared.color_material);
         if let Some(front_end) = self.front_end {
             // SAFETY: `start + count <= end`, within the rows this pass owns of outputs
             // checked for the input's length.
@@ -585,6 +591,7 @@ impl Pass<'_, '_, '_> {
         self.prepared.shade_group::<L>(
             &p,
             StoreGroup::<ONLY_COLOR> {
+                single,
                 sinks: self.sinks.as_slice(),
                 start,
                 count,
@@ -596,15 +603,23 @@ impl Pass<'_, '_, '_> {
     /// describes.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn rows<G: Lanes, U: Lanes, const ONLY_COLOR: bool>(&self) {
+        // The input and a single sink as locals: every store goes through a raw pointer
+        // that might alias them for all LLVM knows, so read through `self` they would be
+        // loaded again every group (measured: about 1 instruction per point).
+        let input = *self.input;
+        let single = match *self.sinks.as_slice() {
+            [one] => Some(one),
+            _ => None,
+        };
         let mut start = self.start;
         let width = G::BATCHES * LANES;
         while self.end - start >= width {
-            self.group::<G, ONLY_COLOR>(start, width);
+            self.group::<G, ONLY_COLOR>(&input, single, start, width);
             start += width;
         }
         let width = U::BATCHES * LANES;
         while start < self.end {
-            self.group::<U, ONLY_COLOR>(start, (self.end - start).min(width));
+            self.group::<U, ONLY_COLOR>(&input, single, start, (self.end - start).min(width));
             start += width;
         }
     }
@@ -634,6 +649,8 @@ impl LaneTask for Pass<'_, '_, '_> {
 /// Stores a group's colors to every sink (each of which receives [`ColorOutput::Color`]
 /// when `ONLY_COLOR`).
 struct StoreGroup<'s, 't, const ONLY_COLOR: bool> {
+    /// The one sink, when there is exactly one (then `sinks` is not read).
+    single: Option<(ColorOutput, Sink<'t>)>,
     sinks: &'s [(ColorOutput, Sink<'t>)],
     start: usize,
     count: usize,
@@ -645,7 +662,7 @@ impl<const ONLY_COLOR: bool> Emit for StoreGroup<'_, '_, ONLY_COLOR> {
         // One sink, the common case, outside the loop: in a loop LLVM hoists the moves of
         // every sink kind (each a transpose of the colors) out of it and spills them, all
         // for the one that runs (measured: dir1 at 0.6x).
-        if let [(which, sink)] = *self.sinks {
+        if let Some((which, sink)) = self.single {
             let which = if ONLY_COLOR {
                 ColorOutput::Color
             } else {
