@@ -39,7 +39,7 @@ enum Column<const N: usize> {
     Planar([*const f32; N]),
 }
 
-/// A validated input: `n` points as columns, or a user's source.
+/// A validated input: `n` points as interleaved vertices, as columns, or a user's source.
 #[derive(Clone, Copy)]
 pub(crate) struct Input<'a> {
     n: usize,
@@ -605,7 +605,7 @@ impl<'t> Pass<'_, '_, 't> {
     fn rows<G: Lanes, U: Lanes, const ONLY_COLOR: bool>(&self) {
         // The input and a single sink as locals: every store goes through a raw pointer
         // that might alias them for all LLVM knows, so read through `self` they would be
-        // loaded again every group (measured: about 1 instruction per point).
+        // loaded again every group (measured: 7 instructions per group of 16 on avx2).
         let input = *self.input;
         let single = match *self.sinks.as_slice() {
             [one] => Some(one),
@@ -661,14 +661,16 @@ impl<const ONLY_COLOR: bool> Emit for StoreGroup<'_, '_, ONLY_COLOR> {
     fn emit<L: Lanes>(&mut self, colors: &GroupColors<L>) {
         // One sink, the common case, outside the loop: in a loop LLVM hoists the moves of
         // every sink kind (each a transpose of the colors) out of it and spills them, all
-        // for the one that runs (measured: dir1 at 0.6x).
+        // for the one that runs (measured: dir1 at 4096 points rose from 0.6x to 0.8x of
+        // the tree before the single pass).
         if let Some((which, sink)) = self.single {
             let which = if ONLY_COLOR {
                 ColorOutput::Color
             } else {
                 which
             };
-            // SAFETY: as below.
+            // SAFETY: the sink holds the input's length in rows (checked by
+            // `check_targets`), and this pass owns rows `start .. start + count` of it.
             unsafe { store(sink, self.start, self.count, colors.output(which)) };
             return;
         }
@@ -678,7 +680,7 @@ impl<const ONLY_COLOR: bool> Emit for StoreGroup<'_, '_, ONLY_COLOR> {
             } else {
                 which
             };
-            // SAFETY: the sinks hold the input's length in rows (checked by `checked`),
+            // SAFETY: the sinks hold the input's length in rows (checked by `check_targets`),
             // and this pass owns rows `start .. start + count` of them.
             unsafe { store(sink, self.start, self.count, colors.output(which)) };
         }
