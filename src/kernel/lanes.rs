@@ -76,8 +76,8 @@ pub(crate) trait Lanes:
     /// Lane i (of `8 * BATCHES`) from the interleaved 24-byte vertex (px, py, pz, nx, ny,
     /// nz) at `ptr + 24 * i`, unaligned, as its six components. The `[Vertex]` layout has
     /// a move of its own: one pass over the records, against two `load4`s at stride 24,
-    /// which read every vertex twice and transpose twice (measured: 8 more instructions
-    /// per point, a quarter of dir1's).
+    /// which read every vertex twice and transpose twice (measured: 4 instructions per
+    /// point more, an eighth of dir1's).
     ///
     /// # Safety
     ///
