@@ -217,64 +217,45 @@ pub(super) unsafe fn load4(ptr: *const u8, stride: usize) -> [__m256; 4] {
     }
 }
 
-/// Eight interleaved vertices (24 bytes each) as their six components, with vertex i in
-/// the low 128-bit half and i + 4 in the high one, so that in-half 4 x 4 transposes finish
-/// the job: a 16-byte load of (px, py, pz, nx) and an 8-byte load of (ny, nz) per vertex,
-/// and 12 shuffles.
+/// Eight interleaved vertices (24 bytes each) as their six components: (px, py, pz, nx)
+/// are `load4`'s rows at stride 24, and (ny, nz) are an 8-byte load per vertex, vertex i
+/// in the low 128-bit half and i + 4 in the high one, finished by 4 in-half shuffles.
 ///
 /// # Safety
 ///
 /// AVX is available (module invariant) and the 192 bytes at `ptr` are readable.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(super) unsafe fn load_vertices(ptr: *const u8) -> [__m256; 6] {
-    // SAFETY: the caller's guarantee: the 16-byte loads read floats 6i .. 6i + 4 and the
-    // 8-byte loads floats 6i + 4 .. 6i + 6 (i < 8), all inside the 48 floats at `ptr`;
-    // both forms are unaligned.
+    // SAFETY: the caller's guarantee: `load4` reads bytes 24i .. 24i + 16 and `normal_tail`
+    // bytes 24i + 16 .. 24i + 24 (i < 8), all inside the 192 bytes at `ptr`.
     unsafe {
-        let f = ptr.cast::<f32>();
-        let head = |i: usize| (f.add(6 * (i + 4)), f.add(6 * i));
-        let tail = |i: usize| {
-            (
-                f.add(6 * (i + 4) + 4).cast::<__m128i>(),
-                f.add(6 * i + 4).cast::<__m128i>(),
-            )
-        };
-        let (h0, h1, h2, h3) = (head(0), head(1), head(2), head(3));
-        let a0 = _mm256_loadu2_m128(h0.0, h0.1);
-        let a1 = _mm256_loadu2_m128(h1.0, h1.1);
-        let a2 = _mm256_loadu2_m128(h2.0, h2.1);
-        let a3 = _mm256_loadu2_m128(h3.0, h3.1);
-        let (t0, t1, t2, t3) = (tail(0), tail(1), tail(2), tail(3));
-        let b0 = _mm256_set_m128(
-            _mm_castsi128_ps(_mm_loadu_si64(t0.0.cast())),
-            _mm_castsi128_ps(_mm_loadu_si64(t0.1.cast())),
-        );
-        let b1 = _mm256_set_m128(
-            _mm_castsi128_ps(_mm_loadu_si64(t1.0.cast())),
-            _mm_castsi128_ps(_mm_loadu_si64(t1.1.cast())),
-        );
-        let b2 = _mm256_set_m128(
-            _mm_castsi128_ps(_mm_loadu_si64(t2.0.cast())),
-            _mm_castsi128_ps(_mm_loadu_si64(t2.1.cast())),
-        );
-        let b3 = _mm256_set_m128(
-            _mm_castsi128_ps(_mm_loadu_si64(t3.0.cast())),
-            _mm_castsi128_ps(_mm_loadu_si64(t3.1.cast())),
-        );
-        let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(a0, a1));
-        let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(a0, a1));
-        let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(a2, a3));
-        let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(a2, a3));
-        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(b0, b1));
-        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(b2, b3));
+        let [px, py, pz, nx] = load4(ptr, 24);
+        let u0 = _mm256_castps_pd(_mm256_unpacklo_ps(normal_tail(ptr, 0), normal_tail(ptr, 1)));
+        let u1 = _mm256_castps_pd(_mm256_unpacklo_ps(normal_tail(ptr, 2), normal_tail(ptr, 3)));
         [
-            _mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2)),
-            _mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)),
-            _mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)),
-            _mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)),
+            px,
+            py,
+            pz,
+            nx,
             _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u1)),
             _mm256_castpd_ps(_mm256_unpackhi_pd(u0, u1)),
         ]
+    }
+}
+
+/// (ny, nz, 0, 0) of vertex i in the low half and of vertex i + 4 in the high one.
+///
+/// # Safety
+///
+/// AVX is available (module invariant) and bytes `24i + 16 .. 24i + 24` and `24(i + 4) +
+/// 16 .. 24(i + 4) + 24` from `ptr` are readable.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+unsafe fn normal_tail(ptr: *const u8, i: usize) -> __m256 {
+    // SAFETY: the caller's guarantee; `_mm_loadu_si64` is an unaligned 8-byte load.
+    unsafe {
+        let low = _mm_loadu_si64(ptr.add(24 * i + 16));
+        let high = _mm_loadu_si64(ptr.add(24 * (i + 4) + 16));
+        _mm256_set_m128(_mm_castsi128_ps(high), _mm_castsi128_ps(low))
     }
 }
 
