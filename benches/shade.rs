@@ -11,9 +11,11 @@
 //! - `par`: `Shader::shade_par`, `SoaPoints` in, `SoaColorsMut` out, on
 //!   rayon's global pool (one thread per core);
 //!
-//! throughput in points. `memory/copy/{bytes}` copies a buffer as large as the input plus
-//! output of a shading pass of 4096 and of 1048576 points (40 bytes per point), throughput
-//! in bytes copied (each byte is read once and written once).
+//! throughput in points. `parallel/{scenario}/{n}/{serial,par}` (n = 256, 4096, 65536)
+//! puts `shade` and `shade_par` side by side on SoA input and output. `memory/copy/{bytes}`
+//! copies a buffer as large as the input plus output of a shading pass of 4096 and of
+//! 1048576 points (40 bytes per point), throughput in bytes copied (each byte is read once
+//! and written once).
 //!
 //! `cargo bench --all-features --bench shade -- --test` runs every benchmark once;
 //! `GL_LIGHTING_BENCH_QUICK=1` shortens warm-up and measurement for a fast real run. See
@@ -266,5 +268,31 @@ fn backends(c: &mut Criterion) {
     black_box(&out);
 }
 
-criterion_group!(benches, shade, data, prepare, backends, memory);
+/// `parallel/{scenario}/{n}/{serial,par}` for n = 256, 4096 and 65536: `Shader::shade` and
+/// `Shader::shade_par` side by side on the same SoA input and output, so that a `par` slower
+/// than `serial` at any n shows in one run.
+fn parallel(c: &mut Criterion) {
+    let file = ScenarioFile::benchmark();
+    let all = file.generator.vertices(65536);
+    for n in [256, 4096, 65536] {
+        let soa = SoaVertices::from_vertices(&all[..n]);
+        let mut out = Colors::new(n);
+        for scenario in &file.scenarios {
+            let shader = scenario.shader().expect("the bench states are valid");
+            let mut group = c.benchmark_group(format!("parallel/{}/{n}", scenario.name));
+            group.throughput(Throughput::Elements(n as u64));
+            configure(&mut group, n);
+            group.bench_function("serial", |b| {
+                b.iter(|| shader.shade(black_box(&soa.points()), &mut out.soa_mut()))
+            });
+            group.bench_function("par", |b| {
+                b.iter(|| shader.shade_par(black_box(&soa.points()), &mut out.soa_mut()))
+            });
+            group.finish();
+        }
+        black_box(&out.soa);
+    }
+}
+
+criterion_group!(benches, shade, data, prepare, backends, memory, parallel);
 criterion_main!(benches);

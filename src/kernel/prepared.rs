@@ -15,6 +15,7 @@ use crate::reference::{
     FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product,
 };
 use crate::state::{ColorMaterialMode, Light, LightingState, Material};
+use core::mem::MaybeUninit;
 use glam::{Vec3, Vec4Swizzles};
 
 /// A lighting state prepared for the kernel (the state must be valid).
@@ -40,25 +41,64 @@ const INLINE_LIGHTS: usize = 8;
 /// of eight prepared lights, 1.4 KB, is too large for the allocator's fast path); more in
 /// a `Vec`.
 #[derive(Clone)]
+pub(crate) struct PreparedLights(LightStorage);
+
+/// The storage of [`PreparedLights`], private to this module so that only
+/// [`PreparedLights::new`] can make an `Inline` one: the slice read in `deref` is sound
+/// because of what `new` wrote.
+///
+/// The inline slots past `len` are left uninitialized: filling them with a placeholder
+/// light, as an earlier form did, cost a 168-byte copy per slot on every preparation
+/// (callgrind: 11 `memcpy` calls per `Shader::new` for one light). `PreparedLight` is
+/// `Copy`, so cloning the array, uninitialized slots included, is a plain byte copy.
+#[derive(Clone)]
 #[expect(
     clippy::large_enum_variant,
     reason = "the inline variant is the point: no allocation for up to eight lights"
 )]
-pub(crate) enum PreparedLights {
+enum LightStorage {
     Inline {
+        /// How many of `lights` are initialized (at most [`INLINE_LIGHTS`]).
         len: usize,
-        lights: [PreparedLight; INLINE_LIGHTS],
+        lights: [MaybeUninit<PreparedLight>; INLINE_LIGHTS],
     },
     Heap(Vec<PreparedLight>),
+}
+
+impl PreparedLights {
+    /// The prepared form of each of `lights`, in order.
+    #[inline(always)]
+    fn new(lights: &[Light], prepare: impl Fn(&Light) -> PreparedLight) -> Self {
+        if lights.len() > INLINE_LIGHTS {
+            return Self(LightStorage::Heap(lights.iter().map(prepare).collect()));
+        }
+        let mut slots = [const { MaybeUninit::uninit() }; INLINE_LIGHTS];
+        for (slot, l) in slots.iter_mut().zip(lights) {
+            slot.write(prepare(l));
+        }
+        Self(LightStorage::Inline {
+            len: lights.len(),
+            lights: slots,
+        })
+    }
 }
 
 impl core::ops::Deref for PreparedLights {
     type Target = [PreparedLight];
 
     fn deref(&self) -> &[PreparedLight] {
-        match self {
-            PreparedLights::Inline { len, lights } => &lights[..*len],
-            PreparedLights::Heap(lights) => lights,
+        match &self.0 {
+            LightStorage::Inline { len, lights } => {
+                let initialized = &lights[..*len];
+                // SAFETY: `PreparedLights::new`, the only code that makes an `Inline`
+                // storage (its type is private to this module), wrote the first `len`
+                // slots, and nothing can write them afterwards; `MaybeUninit<T>` has `T`'s
+                // layout, so initialized `[MaybeUninit<T>]` may be read as `[T]`.
+                unsafe {
+                    core::slice::from_raw_parts(initialized.as_ptr().cast(), initialized.len())
+                }
+            }
+            LightStorage::Heap(lights) => lights,
         }
     }
 }
@@ -68,19 +108,6 @@ impl core::fmt::Debug for PreparedLights {
         f.debug_list().entries(self.iter()).finish()
     }
 }
-
-/// What fills the unused inline slots (never read).
-const UNUSED_LIGHT: PreparedLight = PreparedLight {
-    geometry: LightGeometry::Directional {
-        vp: Vec3::ZERO,
-        h_infinite: Vec3::ZERO,
-        half_length: 0.0,
-        spot: 0.0,
-        spot_cone_margin: 0.0,
-    },
-    color: [Vec3::ZERO; 3],
-    products: [[Vec3::ZERO; 3]; 2],
-};
 
 #[derive(Clone, Debug)]
 pub(crate) struct PreparedFace {
@@ -97,7 +124,7 @@ pub(crate) struct PreparedFace {
     pub shininess: Exponent,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct PreparedLight {
     pub geometry: LightGeometry,
     /// The light's ambient, diffuse and specular RGB.
@@ -106,7 +133,7 @@ pub(crate) struct PreparedLight {
     pub products: [[Vec3; 3]; 2],
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) enum LightGeometry {
     /// w = 0: VP is the same for every point, and so is the spot factor.
     Directional {
@@ -169,6 +196,7 @@ impl Prepared {
     }
 
     /// Prepares `state`, which [`LightingState::validate`] accepted.
+    #[inline(always)]
     pub(crate) fn new(state: &LightingState) -> Self {
         let two_side = state.light_model.two_side;
         let scene_ambient = state.light_model.ambient.xyz();
@@ -207,19 +235,7 @@ impl Prepared {
         };
         let front = face(0);
         let faces = [front.clone(), if two_side { face(1) } else { front }];
-        let prepare = |l: &Light| prepare_light(l, &faces);
-        let lights = if state.lights.len() <= INLINE_LIGHTS {
-            let mut lights = [UNUSED_LIGHT; INLINE_LIGHTS];
-            for (slot, l) in lights.iter_mut().zip(&state.lights) {
-                *slot = prepare(l);
-            }
-            PreparedLights::Inline {
-                len: state.lights.len(),
-                lights,
-            }
-        } else {
-            PreparedLights::Heap(state.lights.iter().map(prepare).collect())
-        };
+        let lights = PreparedLights::new(&state.lights, |l| prepare_light(l, &faces));
         Self {
             color_material: state.color_material.is_some(),
             lights,
@@ -234,6 +250,7 @@ impl Prepared {
 }
 
 /// One light of a valid state, prepared for `faces` (the front face, then the back face).
+#[inline(always)]
 fn prepare_light(l: &Light, faces: &[PreparedFace; 2]) -> PreparedLight {
     let color = [l.ambient.xyz(), l.diffuse.xyz(), l.specular.xyz()];
     let product = |m: &Material| {
@@ -333,6 +350,37 @@ fn cone_cos_cutoff(degrees: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec4;
+
+    /// Inline storage up to eight lights and the heap beyond: every count reads back the
+    /// state's lights, in order, and nothing more (with ASan, a read of an uninitialized
+    /// slot past `len` would also show).
+    #[test]
+    fn prepared_lights_read_back_every_light_in_order() {
+        for count in 0..=INLINE_LIGHTS + 2 {
+            let state = LightingState::with_lights(
+                (0..count).map(|i| Light::point(Vec3::new(i as f32, 1.0, 2.0), Vec4::ONE)),
+            );
+            let prepared = Prepared::new(&state);
+            assert_eq!(prepared.lights.len(), count);
+            for (i, light) in prepared.lights.iter().enumerate() {
+                match light.geometry {
+                    LightGeometry::Positional { position, .. } => {
+                        assert_eq!(
+                            position,
+                            Vec3::new(i as f32, 1.0, 2.0),
+                            "light {i} of {count}"
+                        );
+                    }
+                    LightGeometry::Directional { .. } => {
+                        panic!("light {i} of {count} is directional")
+                    }
+                }
+            }
+            let copy = prepared.lights.clone();
+            assert_eq!(copy.len(), count);
+        }
+    }
 
     #[test]
     fn whole_degree_cosines_are_cos_cutoff() {
