@@ -36,9 +36,10 @@ use crate::drivers::{
     check_targets,
 };
 use crate::shader::Shader;
+use core::sync::atomic::{AtomicUsize, Ordering};
 
-/// The default task size: ranges longer than this are halved, so a task shades between
-/// half of it and all of it.
+/// The default task size: the points are cut into ranges of this many (the last one
+/// shorter), which the calling thread and the pool's threads take in turn.
 ///
 /// Measured (docs/performance.md) at about 7 ns per point for the cheapest benchmark
 /// scenario (one directional light) and 70 ns for eight lights on one core, so a task
@@ -78,9 +79,9 @@ impl Shader {
         smallest.max(DEFAULT_MAX_POINTS_PER_TASK.min(n / 8))
     }
 
-    /// [`Shader::shade_par`] with a chosen task size: ranges longer than
-    /// `max_points_per_task` (rounded up to a multiple of 8) are halved at a batch boundary,
-    /// so an input no longer than that runs on the calling thread.
+    /// [`Shader::shade_par`] with a chosen task size: the points are cut into ranges of
+    /// `max_points_per_task` (rounded up to a multiple of 8, the last range shorter), so an
+    /// input no longer than that runs on the calling thread.
     #[inline]
     pub fn shade_par_with<P, O>(
         &self,
@@ -117,26 +118,27 @@ impl Shader {
             let sinks = Sinks::new(chunk);
             if sinks.has_custom() {
                 // A user's target is only ever used from the calling thread.
-                self.shade_range(&input, &sinks, 0, n, usize::MAX);
+                self.shade_range(&input, &sinks, n, usize::MAX);
             } else {
-                self.shade_range(&input, &sinks, 0, n, grain);
+                self.shade_range(&input, &sinks, n, grain);
             }
         }
         Ok(())
     }
 
-    /// Shades rows `start .. end`, halving the range at a multiple of 8 until it is at most
-    /// `grain` long.
-    fn shade_range(
-        &self,
-        input: &Input<'_>,
-        sinks: &Sinks<'_>,
-        start: usize,
-        end: usize,
-        grain: usize,
-    ) {
-        let len = end - start;
-        if len <= grain {
+    /// Shades rows `0 .. n` in ranges of `grain` rows (a multiple of 8), claimed from a
+    /// shared counter by the calling thread and by one job per other thread of the pool;
+    /// an input no longer than `grain` runs on the calling thread alone.
+    ///
+    /// The calling thread starts on the first range at once. An earlier form halved the
+    /// range with `rayon::join`, which from outside the pool hands the whole call to a
+    /// worker and puts the caller to sleep until it is done: two thread wake-ups on the
+    /// critical path, which on a 2-vCPU virtual machine cost about 90 µs and made
+    /// `shade_par` 3-5x slower than `shade` on 4096 points of eight lights (measured in
+    /// `parallel/*`). Now a worker that wakes late finds the ranges taken and returns, so
+    /// the call waits at most for that wake-up, never for a sleeping caller.
+    fn shade_range(&self, input: &Input<'_>, sinks: &Sinks<'_>, n: usize, grain: usize) {
+        let pass = |start: usize, end: usize| {
             self.run(Pass {
                 prepared: &self.prepared,
                 input,
@@ -144,15 +146,32 @@ impl Shader {
                 front_end: None::<&FrontEnd<'_>>,
                 start,
                 end,
-            });
+            })
+        };
+        if n <= grain {
+            pass(0, n);
             return;
         }
-        // Half, rounded up to whole batches: len > grain >= 8 gives 8 <= mid < len, and
-        // `start + mid` stays a multiple of 8.
-        let mid = start + (len / 2).next_multiple_of(LANES);
-        rayon::join(
-            || self.shade_range(input, sinks, start, mid, grain),
-            || self.shade_range(input, sinks, mid, end, grain),
-        );
+        let next = AtomicUsize::new(0);
+        // Every claim past `n` leaves `next` at most `n + threads · grain`, far from overflow
+        // for any slice length.
+        let claim_and_shade = || {
+            loop {
+                let start = next.fetch_add(grain, Ordering::Relaxed);
+                if start >= n {
+                    break;
+                }
+                pass(start, (start + grain).min(n));
+            }
+        };
+        let helpers = rayon::current_num_threads()
+            .saturating_sub(1)
+            .min(n / grain);
+        rayon::in_place_scope(|scope| {
+            for _ in 0..helpers {
+                scope.spawn(|_| claim_and_shade());
+            }
+            claim_and_shade();
+        });
     }
 }

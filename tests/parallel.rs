@@ -177,7 +177,7 @@ fn glam_aos_in_vec4_out_matches_the_single_threaded_driver() {
 
 #[test]
 fn runs_on_the_pool_it_is_installed_in() {
-    // Three threads on any machine, so the halves really run concurrently.
+    // Three threads on any machine, so the ranges really run concurrently.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(3)
         .build()
