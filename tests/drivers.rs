@@ -417,8 +417,20 @@ fn strided_layouts_reject_what_does_not_fit() {
             stride: 24
         }
     );
-    // An empty input needs no bytes at all.
+    // An empty input or output needs no bytes at all, wherever its streams start.
     assert!(StridedPoints::interleaved(&[], 0, 24, 0, 12, None).is_ok());
+    assert!(StridedPoints::interleaved(&[0; 8], 0, 24, 100, 112, Some(200)).is_ok());
+    assert!(StridedColors::new(&mut [], 0, 0, 16, ColorFormat::Float).is_ok());
+    assert!(StridedColors::new(&mut [0; 8], 0, 100, 16, ColorFormat::Rgba8).is_ok());
+    // One color past the end is still an error.
+    assert_eq!(
+        StridedColors::new(&mut [0; 8], 1, 100, 16, ColorFormat::Rgba8).unwrap_err(),
+        ShadeError::OutOfBounds {
+            what: "colors",
+            needed: 104,
+            available: 8
+        }
+    );
 
     let mut out = vec![0u8; 64];
     // Four RGBA8 colors at stride 16 from byte 4: 4 + 3 · 16 + 4 = 56 <= 64.

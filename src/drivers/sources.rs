@@ -361,7 +361,7 @@ impl<'a> StridedPoints<'a> {
     /// RGBA color's four floats at `color`.
     ///
     /// Fails when the stride is smaller than a stream's element or a stream's last element
-    /// ends past `bytes`.
+    /// ends past `bytes` (zero records need no bytes, at any offsets).
     pub fn interleaved(
         bytes: &'a [u8],
         count: usize,

@@ -108,7 +108,8 @@ unsafe impl Sync for StridedColors<'_> {}
 impl<'a> StridedColors<'a> {
     /// `count` colors in `bytes`, the first at byte `offset`, `stride` bytes apart.
     ///
-    /// Fails when the stride is smaller than a color or the last color ends past `bytes`.
+    /// Fails when the stride is smaller than a color or the last color ends past `bytes`
+    /// (zero colors need no bytes, at any offset).
     pub fn new(
         bytes: &'a mut [u8],
         count: usize,
@@ -118,13 +119,17 @@ impl<'a> StridedColors<'a> {
     ) -> Result<Self, ShadeError> {
         let what = "colors";
         check_stride(what, stride, format.size())?;
-        let needed = extent(count, stride, format.size())
-            .and_then(|e| e.checked_add(offset))
-            .ok_or(ShadeError::TooLarge {
-                what,
-                count,
-                stride,
-            })?;
+        // An empty output writes nothing, so it needs no bytes, wherever its offset (the
+        // rule of `StridedPoints::interleaved`'s streams).
+        let needed = match count {
+            0 => Some(0),
+            _ => extent(count, stride, format.size()).and_then(|e| e.checked_add(offset)),
+        }
+        .ok_or(ShadeError::TooLarge {
+            what,
+            count,
+            stride,
+        })?;
         if needed > bytes.len() {
             return Err(ShadeError::OutOfBounds {
                 what,
