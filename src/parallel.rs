@@ -110,9 +110,11 @@ impl Shader {
         let input = Input::new(source)?;
         let n = input.len();
         check_targets(targets, n)?;
+        // Any task size at least `n` means one range; capping it there keeps the rounding
+        // up from overflowing for a size near `usize::MAX`.
         let grain = max_points_per_task
             .unwrap_or_else(|| self.task_points(n))
-            .max(1)
+            .clamp(1, n.max(1))
             .next_multiple_of(LANES);
         for chunk in targets.chunks_mut(MAX_SINKS) {
             let sinks = Sinks::new(chunk);

@@ -32,8 +32,9 @@ const LENGTHS: [usize; 12] = [
     3 * TASK + 5,
 ];
 
-/// Task sizes: every batch its own task, an odd size that is rounded up, and the default.
-const GRAINS: [Option<usize>; 4] = [Some(1), Some(8), Some(27), None];
+/// Task sizes: every batch its own task, an odd size that is rounded up, the largest size
+/// there is (one task; rounding it up must not overflow), and the default.
+const GRAINS: [Option<usize>; 5] = [Some(1), Some(8), Some(27), Some(usize::MAX), None];
 
 /// Eight spot lights, local viewer, two-sided with separate specular: every kernel path.
 fn full_state() -> LightingState {
