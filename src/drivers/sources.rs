@@ -338,6 +338,36 @@ pub(crate) fn extent(count: usize, stride: usize, size: usize) -> Option<usize> 
     }
 }
 
+/// Fails when `count` elements of `size` bytes, `stride` apart from byte `offset`, do not
+/// fit in `available` bytes (or their extent does not fit in `isize`). No elements need no
+/// bytes, wherever their offset: the rule of every strided stream, input or output.
+pub(crate) fn check_fits(
+    what: &'static str,
+    count: usize,
+    stride: usize,
+    size: usize,
+    offset: usize,
+    available: usize,
+) -> Result<(), ShadeError> {
+    let needed = match count {
+        0 => Some(0),
+        _ => extent(count, stride, size).and_then(|e| e.checked_add(offset)),
+    }
+    .ok_or(ShadeError::TooLarge {
+        what,
+        count,
+        stride,
+    })?;
+    if needed > available {
+        return Err(ShadeError::OutOfBounds {
+            what,
+            needed,
+            available,
+        });
+    }
+    Ok(())
+}
+
 /// Fails when elements of `size` bytes at `stride` would overlap.
 pub(crate) fn check_stride(
     what: &'static str,
@@ -372,23 +402,7 @@ impl<'a> StridedPoints<'a> {
     ) -> Result<Self, ShadeError> {
         let stream = |what: &'static str, offset: usize, size: usize| {
             check_stride(what, stride, size)?;
-            // An empty stream reads nothing, so it needs no bytes, wherever its offset.
-            let needed = match count {
-                0 => Some(0),
-                _ => extent(count, stride, size).and_then(|e| e.checked_add(offset)),
-            }
-            .ok_or(ShadeError::TooLarge {
-                what,
-                count,
-                stride,
-            })?;
-            if needed > bytes.len() {
-                return Err(ShadeError::OutOfBounds {
-                    what,
-                    needed,
-                    available: bytes.len(),
-                });
-            }
+            check_fits(what, count, stride, size, offset, bytes.len())?;
             // For an empty input, the end of `bytes` (never read); else the last element
             // starts in bounds, as `needed` shows.
             let (start, tail) = match count {

@@ -6,7 +6,7 @@
 //! ([`Outputs`]).
 
 use super::ShadeError;
-use super::sources::{check, check_stride, extent};
+use super::sources::{check, check_fits, check_stride, extent};
 use crate::data::{ColorOutput, ColorX8};
 use core::fmt;
 use core::marker::PhantomData;
@@ -119,24 +119,7 @@ impl<'a> StridedColors<'a> {
     ) -> Result<Self, ShadeError> {
         let what = "colors";
         check_stride(what, stride, format.size())?;
-        // An empty output writes nothing, so it needs no bytes, wherever its offset (the
-        // rule of `StridedPoints::interleaved`'s streams).
-        let needed = match count {
-            0 => Some(0),
-            _ => extent(count, stride, format.size()).and_then(|e| e.checked_add(offset)),
-        }
-        .ok_or(ShadeError::TooLarge {
-            what,
-            count,
-            stride,
-        })?;
-        if needed > bytes.len() {
-            return Err(ShadeError::OutOfBounds {
-                what,
-                needed,
-                available: bytes.len(),
-            });
-        }
+        check_fits(what, count, stride, format.size(), offset, bytes.len())?;
         let available = bytes.len();
         Ok(Self {
             ptr: bytes[offset.min(available)..].as_mut_ptr(),
