@@ -51,6 +51,9 @@
 //! - **Eye and clip coordinates saturate at ±`f32::MAX`**: a finite point that overflows f32
 //!   when transformed (or whose products overflow with opposite signs, inf − inf) gets
 //!   ±`f32::MAX` instead of an infinity or NaN, so finite input never produces NaN colors.
+//! - **A non-finite point stays non-finite**: a point whose object-space position or normal
+//!   holds NaN or an infinity gets NaN eye and clip coordinates, eye normal and colors, as
+//!   non-finite input does in eye space (not the ±`f32::MAX` saturation would make of it).
 //! - **Light placement** ([`Light::placed`], [`Light::set_position`],
 //!   [`Light::set_spot_direction`]) is a one-time transform, as `glLightfv`: the position by
 //!   the full 4×4 modelview (w included, so a w = 0 light stays directional under an affine
@@ -83,8 +86,8 @@
 //! ```
 
 use crate::data::{PointBatch, Vec3x8};
-use crate::kernel::V3;
 use crate::kernel::lanes::Lanes;
+use crate::kernel::{V3, finite_vectors};
 use crate::reference::{self, Shaded};
 use crate::state::{Light, LightingState};
 use core::fmt;
@@ -360,29 +363,37 @@ impl Transform {
     }
 
     /// Transforms a batch of object-space points to eye space in lanes: positions by the
-    /// modelview, normals by the (rescaled) normal matrix; colors pass through. Both are
-    /// saturated at ±`f32::MAX`. The object-space drivers compute the same on their
+    /// modelview, normals by the (rescaled) normal matrix; colors pass through. A finite
+    /// point's coordinates saturate at ±`f32::MAX`; a point whose position or normal is
+    /// not finite gets NaN in both. The object-space drivers compute the same on their
     /// backend's lanes.
     #[must_use]
     pub fn eye_coordinates(&self, object: &PointBatch) -> PointBatch {
-        let (position, normal) = self.eye_lanes(object.position, object.normal);
+        let eye = self.eye_lanes(object.position, object.normal);
         PointBatch {
-            position,
-            normal,
+            position: nan_outside(eye.position, eye.finite),
+            normal: nan_outside(eye.normal, eye.finite),
             color: object.color,
         }
     }
 
     /// Clip coordinates (x, y, z, w) of 8 object-space positions, by P·MV, saturated at
-    /// ±`f32::MAX`.
+    /// ±`f32::MAX`; NaN for a position that is not finite.
     #[must_use]
     pub fn clip_coordinates(&self, object_position: &Vec3x8) -> [f32x8; 4] {
-        self.clip_lanes(*object_position)
+        let p = *object_position;
+        let finite = finite_vectors(p, p);
+        self.clip_lanes(p)
+            .map(|c| finite.select(c, f32x8::splat(f32::NAN)))
     }
 
-    /// [`Transform::eye_coordinates`] on any lane type: (position, normal) in eye space.
+    /// [`Transform::eye_coordinates`] on any lane type: the eye-space position and normal,
+    /// saturated, and the mask of the lanes whose object-space position and normal are
+    /// finite (which saturation hides: NaN becomes -`f32::MAX`). The drivers hand that
+    /// mask to the kernel in place of its own finite test of the eye coordinates: the same
+    /// six fused operations, on the object-space input instead.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>) -> (V3<L>, V3<L>) {
+    pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>) -> EyeLanes<L> {
         let m = &self.lanes.modelview;
         let k = &self.lanes.normal;
         // Written out rather than with closures: this runs inside the backends'
@@ -407,7 +418,11 @@ impl Transform {
             y: saturate(n.z.mul_add(s(k[2][1]), n.y.mul_add(s(k[1][1]), n.x * s(k[0][1])))),
             z: saturate(n.z.mul_add(s(k[2][2]), n.y.mul_add(s(k[1][2]), n.x * s(k[0][2])))),
         };
-        (position, normal)
+        EyeLanes {
+            position,
+            normal,
+            finite: finite_vectors(p, n),
+        }
     }
 
     /// [`Transform::clip_coordinates`] on any lane type.
@@ -438,6 +453,26 @@ fn clip_row<L: Lanes>(p: V3<L>, c: &[[f32; 4]; 4], r: usize) -> L {
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn saturate<L: Lanes>(v: L) -> L {
     v.fast_max(L::splat(-f32::MAX)).fast_min(L::splat(f32::MAX))
+}
+
+/// `v` where `keep` is set, NaN elsewhere.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+pub(crate) fn nan_outside<L: Lanes>(v: V3<L>, keep: L) -> V3<L> {
+    let nan = L::splat(f32::NAN);
+    V3 {
+        x: keep.select(v.x, nan),
+        y: keep.select(v.y, nan),
+        z: keep.select(v.z, nan),
+    }
+}
+
+/// A group's eye-space coordinates, from [`Transform::eye_lanes`].
+#[derive(Clone, Copy)]
+pub(crate) struct EyeLanes<L> {
+    pub position: V3<L>,
+    pub normal: V3<L>,
+    /// All-ones in the lanes whose object-space position and normal are finite.
+    pub finite: L,
 }
 
 /// Per-vertex outputs that a renderer needs besides the colors, filled by
@@ -481,7 +516,7 @@ pub fn reference_vertex(
     normal: Vec3,
 ) -> EyeVertex {
     let mut eye = reference_eye(state, normalize, position, normal);
-    if normalize {
+    if normalize && eye.normal.is_finite() {
         eye.normal = crate::reference::normalize_or_zero(eye.normal);
     }
     eye
@@ -494,6 +529,13 @@ fn reference_eye(
     position: Vec3,
     normal: Vec3,
 ) -> EyeVertex {
+    if !(position.is_finite() && normal.is_finite()) {
+        return EyeVertex {
+            position: Vec3::NAN,
+            normal: Vec3::NAN,
+            clip: Vec4::NAN,
+        };
+    }
     // In f64, each result rounded once to f32: the exact front end, so that the definition
     // does not depend on an evaluation order (the f32 cofactors of an inverse alone are off
     // by a few ulps). f64's range holds every product and sum of f32 values, so nothing

@@ -491,6 +491,135 @@ fn finite_input_that_overflows_never_gives_nan() {
     }
 }
 
+fn nan3(v: Vec3) -> bool {
+    v.to_array().iter().all(|x| x.is_nan())
+}
+
+fn nan4(v: Vec4) -> bool {
+    v.to_array().iter().all(|x| x.is_nan())
+}
+
+/// Makes a point's position or normal non-finite.
+type Spoil = fn(&mut Vec3, &mut Vec3);
+
+#[test]
+fn non_finite_object_input_is_nan_and_leaves_its_neighbours_alone() {
+    // Saturation would make ±f32::MAX of these (NaN to -f32::MAX), and light them as
+    // finite points: the rule is instead that of eye space, NaN in every output.
+    let (p, n, _) = scatter(37);
+    let bad: [(usize, Spoil); 4] = [
+        (3, |p, _| p.x = f32::NAN),
+        (12, |_, n| n.y = f32::INFINITY),
+        (20, |p, _| p.z = f32::NEG_INFINITY),
+        (36, |p, n| (p.y, n.z) = (f32::NAN, f32::NAN)),
+    ];
+    let (mut p_bad, mut n_bad) = (p.clone(), n.clone());
+    for (i, spoil) in bad {
+        spoil(&mut p_bad[i], &mut n_bad[i]);
+    }
+    let t = busy_transform();
+    let run = |shader: &Shader, p: &[Vec3], n: &[Vec3]| {
+        let (mut colors, mut clip, mut eye, mut normal) = (
+            vec![Vec4::ZERO; 37],
+            vec![Vec4::ZERO; 37],
+            vec![Vec3::ZERO; 37],
+            vec![Vec3::ZERO; 37],
+        );
+        shader
+            .shade_front_end(
+                &t,
+                &AosPoints {
+                    position: p,
+                    normal: n,
+                    color: None,
+                },
+                &mut colors[..],
+                &mut VertexOutputs {
+                    clip: Some(&mut clip),
+                    eye_position: Some(&mut eye),
+                    eye_normal: Some(&mut normal),
+                },
+            )
+            .unwrap();
+        (colors, clip, eye, normal)
+    };
+    for normalize in [false, true] {
+        let mut state = busy_state();
+        state.normalize = normalize;
+        for shader in common::shaders(&state) {
+            let good = run(&shader, &p, &n);
+            let spoilt = run(&shader, &p_bad, &n_bad);
+            let b = shader.backend();
+            for i in 0..37 {
+                if bad.iter().any(|&(k, _)| k == i) {
+                    assert!(nan4(spoilt.0[i]), "{b:?} color {i}: {:?}", spoilt.0[i]);
+                    assert!(nan4(spoilt.1[i]), "{b:?} clip {i}: {:?}", spoilt.1[i]);
+                    assert!(nan3(spoilt.2[i]), "{b:?} eye {i}: {:?}", spoilt.2[i]);
+                    assert!(nan3(spoilt.3[i]), "{b:?} normal {i}: {:?}", spoilt.3[i]);
+                } else {
+                    // Bitwise: the neighbours of a bad point are shaded as without it.
+                    assert_eq!(common::bits(&[spoilt.0[i]]), common::bits(&[good.0[i]]));
+                    assert_eq!(common::bits(&[spoilt.1[i]]), common::bits(&[good.1[i]]));
+                    assert_eq!(
+                        spoilt.2[i].to_array().map(f32::to_bits),
+                        good.2[i].to_array().map(f32::to_bits)
+                    );
+                    assert_eq!(
+                        spoilt.3[i].to_array().map(f32::to_bits),
+                        good.3[i].to_array().map(f32::to_bits)
+                    );
+                }
+            }
+        }
+        // The scalar definition says the same.
+        for (i, _) in bad {
+            let v = reference_vertex(t.state(), normalize, p_bad[i], n_bad[i]);
+            assert!(nan3(v.position) && nan3(v.normal) && nan4(v.clip));
+            let c = reference_shade(&state, t.state(), p_bad[i], n_bad[i], Vec4::ONE);
+            for face in [c.front, c.back.unwrap()] {
+                assert!(nan4(face.color), "reference color {i}: {:?}", face.color);
+            }
+        }
+    }
+}
+
+#[test]
+fn batch_transforms_follow_the_non_finite_rule() {
+    // Lane 2 has a NaN position, lane 5 an infinite normal, lane 7 a position that
+    // overflows (saturated, finite); the others are ordinary points.
+    let t = busy_transform();
+    let points: [gl_lighting::Point; 8] = core::array::from_fn(|i| gl_lighting::Point {
+        position: match i {
+            2 => Vec3::new(f32::NAN, 0.0, 0.0),
+            7 => Vec3::splat(3e38),
+            _ => Vec3::new(i as f32, 1.0, -2.0),
+        },
+        normal: if i == 5 {
+            Vec3::new(0.0, f32::INFINITY, 0.0)
+        } else {
+            Vec3::Z
+        },
+        color: Vec4::ONE,
+    });
+    let batch = gl_lighting::PointBatch::from(points);
+    let eye = t.eye_coordinates(&batch);
+    let clip = t.clip_coordinates(&batch.position);
+    for i in 0..8 {
+        let (position, normal) = (eye.position.lane(i), eye.normal.lane(i));
+        let clip = Vec4::from_array(clip.map(|c| c.as_array()[i]));
+        match i {
+            2 => assert!(nan3(position) && nan3(normal) && nan4(clip), "lane 2"),
+            // Only the normal is bad: the clip coordinates depend on the position alone.
+            5 => assert!(nan3(position) && nan3(normal) && clip.is_finite(), "lane 5"),
+            _ => assert!(
+                position.is_finite() && normal.is_finite() && clip.is_finite(),
+                "lane {i}"
+            ),
+        }
+    }
+    assert!(eye.position.lane(7).abs().max_element() == f32::MAX);
+}
+
 // ---------------------------------------------------------------------------------------
 // Drivers: identity, tails, lengths, outputs
 // ---------------------------------------------------------------------------------------

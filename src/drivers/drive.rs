@@ -19,7 +19,7 @@ use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
 use crate::kernel::{Emit, GroupColors, Points, V3, normalize_or_zero, splat3};
 use crate::shader::Shader;
-use crate::transform::{Transform, VertexOutputs};
+use crate::transform::{Transform, VertexOutputs, nan_outside};
 use core::ptr;
 use glam::{Vec3, Vec4};
 
@@ -492,7 +492,8 @@ impl<'a> FrontEnd<'a> {
     }
 
     /// Transforms the group `p` (object space, rows `start .. start + count`) to eye space
-    /// and stores the vertex outputs.
+    /// and stores the vertex outputs (NaN for a point whose object-space position or normal
+    /// is not finite). Returns the mask of the points whose input is finite, for the kernel.
     ///
     /// # Safety
     ///
@@ -505,21 +506,28 @@ impl<'a> FrontEnd<'a> {
         start: usize,
         count: usize,
         normalize: bool,
-    ) {
+    ) -> L {
         let object = p.position;
-        (p.position, p.normal) = self.transform.eye_lanes(p.position, p.normal);
+        let eye = self.transform.eye_lanes(p.position, p.normal);
+        (p.position, p.normal) = (eye.position, eye.normal);
         if let Some(clip) = self.clip {
             let sink = Sink::Rows {
                 ptr: clip.cast(),
                 stride: 16,
                 format: ColorFormat::Float,
             };
+            let mut c = self.transform.clip_lanes(object);
+            let nan = L::splat(f32::NAN);
+            for x in &mut c {
+                *x = eye.finite.select(*x, nan);
+            }
             // SAFETY: the caller's guarantee.
-            unsafe { store(sink, start, count, self.transform.clip_lanes(object)) };
+            unsafe { store(sink, start, count, c) };
         }
         if let Some(out) = self.eye_position {
+            let v = nan_outside(p.position, eye.finite);
             // SAFETY: the caller's guarantee.
-            unsafe { store_vec3(out, start, count, p.position) };
+            unsafe { store_vec3(out, start, count, v) };
         }
         if let Some(out) = self.eye_normal {
             let n = if normalize {
@@ -528,8 +536,9 @@ impl<'a> FrontEnd<'a> {
                 p.normal
             };
             // SAFETY: the caller's guarantee.
-            unsafe { store_vec3(out, start, count, n) };
+            unsafe { store_vec3(out, start, count, nan_outside(n, eye.finite)) };
         }
+        eye.finite
     }
 }
 
@@ -583,13 +592,18 @@ impl<'t> Pass<'_, '_, 't> {
         count: usize,
     ) {
         let mut p = input.load::<L>(start, count, self.prepared.color_material);
-        if let Some(front_end) = self.front_end {
+        // `if let`, not `Option::map`: a closure would not inherit the backend's target
+        // features.
+        let finite_geometry = if let Some(front_end) = self.front_end {
             // SAFETY: `start + count <= end`, within the rows this pass owns of outputs
             // checked for the input's length.
-            unsafe { front_end.apply(&mut p, start, count, self.prepared.normalize) };
-        }
+            Some(unsafe { front_end.apply(&mut p, start, count, self.prepared.normalize) })
+        } else {
+            None
+        };
         self.prepared.shade_group::<L>(
             &p,
+            finite_geometry,
             StoreGroup::<ONLY_COLOR> {
                 single,
                 sinks: self.sinks.as_slice(),

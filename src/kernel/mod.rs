@@ -311,26 +311,48 @@ fn clamp_or_saturate<L: Lanes>(c: (V3<L>, L), clamp: bool) -> (V3<L>, L) {
     }
 }
 
-/// All-ones in lanes whose position and normal (and, when it is used, color) are finite.
-/// x·0 is ±0 for finite x and NaN for an infinity or a NaN, so the fused sum of those
-/// products is zero exactly in the finite lanes.
+/// 0 in the lanes where every component of `a` and `b` is finite, NaN elsewhere: x·0 is ±0
+/// for finite x and NaN for an infinity or a NaN, fused into one sum.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool) -> L {
+fn finite_sum<L: Lanes>(a: V3<L>, b: V3<L>) -> L {
     let zero = L::splat(0.0);
-    let (v, n) = (p.position, p.normal);
     // Loops, not closures: the kernel's code must inline into the backends'
     // `#[target_feature]` entry points, and a closure is a function of its own that LLVM
     // may leave out of line, compiled without the backend's instructions.
-    let mut sum = v.x * zero;
-    for x in [v.y, v.z, n.x, n.y, n.z] {
+    let mut sum = a.x * zero;
+    for x in [a.y, a.z, b.x, b.y, b.z] {
         sum = x.mul_add(zero, sum);
     }
+    sum
+}
+
+/// All-ones in the lanes where every component of `a` and `b` is finite.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+pub(crate) fn finite_vectors<L: Lanes>(a: V3<L>, b: V3<L>) -> L {
+    finite_sum(a, b).simd_eq(L::splat(0.0))
+}
+
+/// All-ones in lanes whose position and normal (and, when it is used, color) are finite,
+/// by the fused sum of [`finite_sum`]. `known` is that mask for the position and normal
+/// when the caller has it already (the front end tests the object-space input, which its
+/// saturated eye coordinates no longer show), so that only the color is tested here.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+fn finite_input<L: Lanes>(p: &Points<L>, color_matters: bool, known: Option<L>) -> L {
+    let zero = L::splat(0.0);
+    let mut sum = match known {
+        Some(_) => zero,
+        None => finite_sum(p.position, p.normal),
+    };
     if color_matters {
         for x in [p.rgb.x, p.rgb.y, p.rgb.z, p.alpha] {
             sum = x.mul_add(zero, sum);
         }
     }
-    sum.simd_eq(zero)
+    match known {
+        Some(mask) if !color_matters => mask,
+        Some(mask) => mask & sum.simd_eq(zero),
+        None => sum.simd_eq(zero),
+    }
 }
 
 impl<L: Lanes> Accumulate<L> {
@@ -731,10 +753,11 @@ impl Prepared {
     fn accumulate<L: Lanes, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
         p: &Points<L>,
+        finite_geometry: Option<L>,
     ) -> [FaceOut<L>; 2] {
         let mut acc = Accumulate::new(self.separate_specular);
         self.run::<L, _, FACES, COLOR_MATERIAL>(p, &mut acc);
-        let finite = finite_input(p, COLOR_MATERIAL);
+        let finite = finite_input(p, COLOR_MATERIAL, finite_geometry);
         [
             acc.finish(0, self.clamp_vertex_color, finite),
             acc.finish(FACES - 1, self.clamp_vertex_color, finite),
@@ -745,13 +768,23 @@ impl Prepared {
     /// interleaving their dependency chains (see `kernel::lanes`), and hands the colors to
     /// `emit`; each batch gets bit-for-bit what the backend's smallest unit gives it alone.
     /// Inlined into each driver, so the colors an output does not read are never stored.
+    ///
+    /// `finite_geometry` is the mask of the lanes whose position and normal count as finite
+    /// when the caller decides it (the front end: its object-space input); `None` has the
+    /// kernel test `p`'s.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn shade_group<L: Lanes>(&self, p: &Points<L>, mut emit: impl Emit) {
+    pub(crate) fn shade_group<L: Lanes>(
+        &self,
+        p: &Points<L>,
+        finite_geometry: Option<L>,
+        mut emit: impl Emit,
+    ) {
+        let f = finite_geometry;
         let [front, back] = match (self.two_sided, self.color_material) {
-            (true, true) => self.accumulate::<_, 2, true>(p),
-            (true, false) => self.accumulate::<_, 2, false>(p),
-            (false, true) => self.accumulate::<_, 1, true>(p),
-            (false, false) => self.accumulate::<_, 1, false>(p),
+            (true, true) => self.accumulate::<_, 2, true>(p, f),
+            (true, false) => self.accumulate::<_, 2, false>(p, f),
+            (false, true) => self.accumulate::<_, 1, true>(p, f),
+            (false, false) => self.accumulate::<_, 1, false>(p, f),
         };
         emit.emit(&GroupColors {
             front,
