@@ -518,56 +518,41 @@ fn non_finite_object_input_is_nan_and_leaves_its_neighbours_alone() {
         spoil(&mut p_bad[i], &mut n_bad[i]);
     }
     let t = busy_transform();
-    let run = |shader: &Shader, p: &[Vec3], n: &[Vec3]| {
-        let (mut colors, mut clip, mut eye, mut normal) = (
-            vec![Vec4::ZERO; 37],
-            vec![Vec4::ZERO; 37],
-            vec![Vec3::ZERO; 37],
-            vec![Vec3::ZERO; 37],
-        );
-        shader
-            .shade_front_end(
-                &t,
-                &AosPoints {
-                    position: p,
-                    normal: n,
-                    color: None,
-                },
-                &mut colors[..],
-                &mut VertexOutputs {
-                    clip: Some(&mut clip),
-                    eye_position: Some(&mut eye),
-                    eye_normal: Some(&mut normal),
-                },
-            )
-            .unwrap();
-        (colors, clip, eye, normal)
+    let points = |p: &[Vec3], n: &[Vec3]| -> Vec<(Vec3, Vec3, Vec4)> {
+        p.iter().zip(n).map(|(&p, &n)| (p, n, Vec4::ONE)).collect()
     };
+    let (good_points, bad_points) = (points(&p, &n), points(&p_bad, &n_bad));
+    let bits3 = |v: Vec3| v.to_array().map(f32::to_bits);
     for normalize in [false, true] {
         let mut state = busy_state();
         state.normalize = normalize;
         for shader in common::shaders(&state) {
-            let good = run(&shader, &p, &n);
-            let spoilt = run(&shader, &p_bad, &n_bad);
+            let good = run_front_end(&shader, &t, &good_points);
+            let spoilt = run_front_end(&shader, &t, &bad_points);
             let b = shader.backend();
             for i in 0..37 {
                 if bad.iter().any(|&(k, _)| k == i) {
-                    assert!(nan4(spoilt.0[i]), "{b:?} color {i}: {:?}", spoilt.0[i]);
-                    assert!(nan4(spoilt.1[i]), "{b:?} clip {i}: {:?}", spoilt.1[i]);
-                    assert!(nan3(spoilt.2[i]), "{b:?} eye {i}: {:?}", spoilt.2[i]);
-                    assert!(nan3(spoilt.3[i]), "{b:?} normal {i}: {:?}", spoilt.3[i]);
+                    for (o, colors) in ColorOutput::ALL.iter().zip(&spoilt.colors) {
+                        assert!(nan4(colors[i]), "{b:?} {o:?} {i}: {:?}", colors[i]);
+                    }
+                    assert!(nan4(spoilt.clip[i]), "{b:?} clip {i}: {:?}", spoilt.clip[i]);
+                    assert!(nan3(spoilt.eye[i]), "{b:?} eye {i}: {:?}", spoilt.eye[i]);
+                    assert!(
+                        nan3(spoilt.normal[i]),
+                        "{b:?} normal {i}: {:?}",
+                        spoilt.normal[i]
+                    );
                 } else {
                     // Bitwise: the neighbours of a bad point are shaded as without it.
-                    assert_eq!(common::bits(&[spoilt.0[i]]), common::bits(&[good.0[i]]));
-                    assert_eq!(common::bits(&[spoilt.1[i]]), common::bits(&[good.1[i]]));
+                    for (colors, expected) in spoilt.colors.iter().zip(&good.colors) {
+                        assert_eq!(common::bits(&colors[i..=i]), common::bits(&expected[i..=i]));
+                    }
                     assert_eq!(
-                        spoilt.2[i].to_array().map(f32::to_bits),
-                        good.2[i].to_array().map(f32::to_bits)
+                        common::bits(&spoilt.clip[i..=i]),
+                        common::bits(&good.clip[i..=i])
                     );
-                    assert_eq!(
-                        spoilt.3[i].to_array().map(f32::to_bits),
-                        good.3[i].to_array().map(f32::to_bits)
-                    );
+                    assert_eq!(bits3(spoilt.eye[i]), bits3(good.eye[i]));
+                    assert_eq!(bits3(spoilt.normal[i]), bits3(good.normal[i]));
                 }
             }
         }
