@@ -20,6 +20,9 @@
 //! are steadier than those of separately timed criterion groups. Then the criterion groups
 //! `shade/{spot8,dir1}/1048576/{layout}` time each layout on its own.
 //!
+//! `GL_LIGHTING_CAPI_POINTS=n` runs the paired part on the first n points (rounds scaled
+//! up to the same work), to separate the loads from the memory traffic.
+//!
 //! `GL_LIGHTING_BENCH_QUICK=1` (or criterion's `--quick`) shortens the criterion groups;
 //! `cargo bench -p gl-lighting-capi --bench capi -- --test` runs each once.
 
@@ -58,7 +61,8 @@ struct Layouts {
 
 impl Layouts {
     fn new(vertices: Vec<Vertex>) -> Self {
-        let mut s45 = vec![0u8; 1 + 45 * N];
+        let n = vertices.len();
+        let mut s45 = vec![0u8; 1 + 45 * n];
         for (i, v) in vertices.iter().enumerate() {
             let floats = v.position.iter().chain(&v.normal);
             for (k, f) in floats.enumerate() {
@@ -88,7 +92,7 @@ impl Layouts {
             s45,
             s40,
             vertices,
-            out: vec![Vec4::ZERO; N],
+            out: vec![Vec4::ZERO; n],
         }
     }
 
@@ -138,8 +142,9 @@ impl Layouts {
             }
             other => panic!("no layout {other}"),
         };
+        let n = self.vertices.len();
         let points = GlLightingPoints {
-            count: N,
+            count: n,
             position: position.cast(),
             position_stride: stride,
             normal: normal.cast(),
@@ -152,14 +157,14 @@ impl Layouts {
             format: GL_LIGHTING_FORMAT_RGBA32F,
             data: out.cast(),
             stride: out_stride,
-            count: N,
+            count: n,
         };
         (points, output)
     }
 }
 
 fn shade_c(shader: *const GlLightingShader, p: &GlLightingPoints, o: &GlLightingOutput) {
-    // SAFETY: the streams point into live arrays of N elements at their strides.
+    // SAFETY: the streams point into live arrays of `count` elements at their strides.
     let status = unsafe { gl_lighting_shade(shader, p, o, 1) };
     assert_eq!(status, GlLightingStatus::Ok);
 }
@@ -189,16 +194,29 @@ const C_LAYOUTS: [&str; 5] = ["stride24", "stride32", "stride45", "separate", "i
 
 /// `paired/spot8/1048576`: every layout in turn, 30 rounds (8 with `--test`), the fastest
 /// pass of each printed with its ratio to stride 24.
+///
+/// `GL_LIGHTING_CAPI_POINTS=n` runs it on the first `n` points instead, with the rounds
+/// scaled up to the same total work: at a size whose records and colors stay in the
+/// cache, the ratios show the layouts' loads without the memory traffic of 1M points
+/// (45-byte records are 1.9 times the bytes of 24-byte ones).
 fn paired(_: &mut Criterion) {
     let file = ScenarioFile::benchmark();
     let scenario = file.scenario("spot8").expect("the scenario exists");
-    let mut layouts = Layouts::new(file.generator.vertices(N));
+    let n = match std::env::var("GL_LIGHTING_CAPI_POINTS") {
+        Err(_) => N,
+        Ok(v) => v
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (1..=N).contains(n))
+            .unwrap_or_else(|| panic!("GL_LIGHTING_CAPI_POINTS={v:?}: expected 1 ..= {N}")),
+    };
+    let mut layouts = Layouts::new(file.generator.vertices(n));
     let rust = Shader::new(&scenario.state).expect("valid");
     let shader = CShader::new(&scenario.state);
     let rounds = if std::env::args().any(|a| a == "--test") {
         2
     } else {
-        30
+        30 * (N / n).min(1024)
     };
     let mut aos = Duration::MAX;
     let mut fastest = [Duration::MAX; C_LAYOUTS.len()];
@@ -215,10 +233,10 @@ fn paired(_: &mut Criterion) {
         }
     }
     black_box(&layouts.out);
-    let rate = |d: Duration| N as f64 / d.as_secs_f64() / 1e6;
+    let rate = |d: Duration| n as f64 / d.as_secs_f64() / 1e6;
     let packed = rate(fastest[0]);
     eprintln!(
-        "paired/spot8/{N} on {} (fastest of {rounds} rounds, M points/s, ratio to stride 24):",
+        "paired/spot8/{n} on {} (fastest of {rounds} rounds, M points/s, ratio to stride 24):",
         Backend::selected().name()
     );
     eprintln!(
