@@ -192,7 +192,7 @@ impl Drop for CShader {
 
 const C_LAYOUTS: [&str; 5] = ["stride24", "stride32", "stride45", "separate", "in_place"];
 
-/// `paired/spot8/1048576`: every layout in turn, 30 rounds (8 with `--test`), the fastest
+/// `paired/spot8/1048576`: every layout in turn, 30 rounds (2 with `--test`), the fastest
 /// pass of each printed with its ratio to stride 24.
 ///
 /// `GL_LIGHTING_CAPI_POINTS=n` runs it on the first `n` points instead, with the rounds
