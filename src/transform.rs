@@ -224,9 +224,9 @@ impl fmt::Display for TransformError {
 
 impl std::error::Error for TransformError {}
 
-/// The prepared matrices, splatted across the 8 lanes once at setup. Column-major like
-/// glam: `modelview[c][r]` is row r of column c.
-/// The matrices the SIMD front end multiplies by, as `[column][row]` f32 entries.
+/// The matrices the SIMD front end multiplies by, as `[column][row]` f32 entries
+/// (column-major like glam: `modelview[c][r]` is row r of column c), splatted into lanes
+/// where they are used.
 #[derive(Clone, Copy)]
 struct LaneMatrices {
     /// Rows x, y, z of the modelview (eye w is not used by lighting).
