@@ -36,7 +36,10 @@ use crate::drivers::{
     check_targets,
 };
 use crate::shader::Shader;
+use core::mem;
 use core::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::thread::{self, Thread};
 
 /// The default task size: the points are cut into ranges of this many (the last one
 /// shorter), which the calling thread and the pool's threads take in turn.
@@ -132,13 +135,17 @@ impl Shader {
     /// shared counter by the calling thread and by one job per other thread of the pool;
     /// an input no longer than `grain` runs on the calling thread alone.
     ///
-    /// The calling thread starts on the first range at once. An earlier form halved the
-    /// range with `rayon::join`, which from outside the pool hands the whole call to a
-    /// worker and puts the caller to sleep until it is done: two thread wake-ups on the
-    /// critical path, which on a 2-vCPU virtual machine cost about 90 µs and made
-    /// `shade_par` 3-5x slower than `shade` on 4096 points of eight lights (measured in
-    /// `parallel/*`). Now a worker that wakes late finds the ranges taken and returns, so
-    /// the call waits at most for that wake-up, never for a sleeping caller.
+    /// The calling thread starts on the first range at once and never waits for a helper
+    /// that has not started: when it finds the ranges taken, it closes the call, waits for
+    /// the helpers already inside (each at most one range from done) and returns; a helper
+    /// that starts later finds the call closed and returns without touching it. So the call
+    /// takes at most the serial time plus the last helper range, however late the pool's
+    /// threads wake. Two earlier forms waited for every helper job: `rayon::join` put the
+    /// caller to sleep until a worker had done the whole call (3-5x slower than `shade` on
+    /// 4096 points of eight lights, on a 2-vCPU virtual machine), and a scope of jobs made
+    /// the caller wait for a worker's wake-up even when it had shaded every range itself
+    /// (with the machine's other core busy, 1.5-2.7x slower than `shade` on 4096 points of
+    /// eight lights, against 1.04-1.15x now; see docs/performance.md).
     fn shade_range(&self, input: &Input<'_>, sinks: &Sinks<'_>, n: usize, grain: usize) {
         let pass = |start: usize, end: usize| {
             self.run(Pass {
@@ -154,26 +161,123 @@ impl Shader {
             pass(0, n);
             return;
         }
-        let next = AtomicUsize::new(0);
-        // Every claim past `n` leaves `next` at most `n + threads · grain`, far from overflow
-        // for any slice length.
-        let claim_and_shade = || {
-            loop {
-                let start = next.fetch_add(grain, Ordering::Relaxed);
-                if start >= n {
-                    break;
-                }
-                pass(start, (start + grain).min(n));
-            }
-        };
         let helpers = rayon::current_num_threads()
             .saturating_sub(1)
             .min(n / grain);
-        rayon::in_place_scope(|scope| {
-            for _ in 0..helpers {
-                scope.spawn(|_| claim_and_shade());
-            }
-            claim_and_shade();
+        let call = Arc::new(Call {
+            next: AtomicUsize::new(0),
+            inside: AtomicUsize::new(0),
+            caller: thread::current(),
         });
+        // Declared before any helper exists, so that the caller waits for the helpers
+        // inside however it leaves (an unwinding pass included) while `pass` and what it
+        // borrows are still alive.
+        let _close = CloseOnDrop(&call);
+        let pass: &(dyn Fn(usize, usize) + Sync) = &pass;
+        // SAFETY: only the lifetime of the borrow is changed (the same fat pointer). A
+        // helper dereferences it only between entering the call while it is open and
+        // leaving it, and `_close` does not let this function return (or unwind) before
+        // every helper that entered has left, so `pass` outlives every use.
+        let erased = ErasedPass(unsafe {
+            mem::transmute::<
+                *const (dyn Fn(usize, usize) + Sync + '_),
+                *const (dyn Fn(usize, usize) + Sync + 'static),
+            >(pass)
+        });
+        for _ in 0..helpers {
+            let call = Arc::clone(&call);
+            rayon::spawn(move || {
+                let erased = erased;
+                let Some(_inside) = Inside::enter(&call) else {
+                    return;
+                };
+                // SAFETY: the call is open and this helper is counted inside it, so the
+                // caller is still in `shade_range` and `pass` alive (see `erased`).
+                let pass = unsafe { &*erased.0 };
+                claim_and_shade(&call.next, pass, n, grain);
+            });
+        }
+        claim_and_shade(&call.next, pass, n, grain);
     }
 }
+
+/// Claims ranges of `grain` rows from `next` and shades them until the rows run out.
+fn claim_and_shade(
+    next: &AtomicUsize,
+    pass: &(dyn Fn(usize, usize) + Sync),
+    n: usize,
+    grain: usize,
+) {
+    loop {
+        // Every claim past `n` leaves `next` at most `n + threads · grain`, far from
+        // overflow for any slice length.
+        let start = next.fetch_add(grain, Ordering::Relaxed);
+        if start >= n {
+            break;
+        }
+        pass(start, (start + grain).min(n));
+    }
+}
+
+/// What one `shade_range` call shares with its helper jobs, which may outlive it.
+struct Call {
+    /// The first row of the next unclaimed range.
+    next: AtomicUsize,
+    /// The helpers inside the call, plus [`CLOSED`] once the caller has closed it.
+    inside: AtomicUsize,
+    /// The calling thread, woken by the last helper to leave a closed call.
+    caller: Thread,
+}
+
+/// The flag of a closed call in [`Call::inside`].
+const CLOSED: usize = 1 << (usize::BITS - 1);
+
+/// A helper's count in [`Call::inside`], taken only while the call is open.
+struct Inside<'c>(&'c Call);
+
+impl<'c> Inside<'c> {
+    /// Enters `call`, or `None` when the caller has closed it (the helper then must not
+    /// touch the call's borrowed data).
+    fn enter(call: &'c Call) -> Option<Self> {
+        // Counted in first, so that a caller closing at the same moment waits for it.
+        let entered = Inside(call);
+        (call.inside.fetch_add(1, Ordering::Acquire) & CLOSED == 0).then_some(entered)
+    }
+}
+
+impl Drop for Inside<'_> {
+    fn drop(&mut self) {
+        // Release: the helper's reads and writes of the call's data happen before the
+        // caller sees the count drop. The last one out of a closed call wakes the caller,
+        // also when it entered after the close (the caller may have seen that count and
+        // gone to sleep), so the caller can get an unpark after it has left; `thread::park`
+        // allows spurious wake-ups, so no code may give an unpark any other meaning.
+        if self.0.inside.fetch_sub(1, Ordering::Release) == CLOSED + 1 {
+            self.0.caller.unpark();
+        }
+    }
+}
+
+/// Closes the call and waits for the helpers inside, when the caller leaves
+/// `shade_range`.
+struct CloseOnDrop<'c>(&'c Call);
+
+impl Drop for CloseOnDrop<'_> {
+    fn drop(&mut self) {
+        let mut inside = self.0.inside.fetch_or(CLOSED, Ordering::Acquire);
+        while inside & !CLOSED != 0 {
+            // A spurious wake-up (or an unpark meant for an earlier call) only goes round
+            // the loop again.
+            thread::park();
+            inside = self.0.inside.load(Ordering::Acquire);
+        }
+    }
+}
+
+/// The call's range pass with its lifetime erased, sent to the helper jobs.
+#[derive(Clone, Copy)]
+struct ErasedPass(*const (dyn Fn(usize, usize) + Sync + 'static));
+
+// SAFETY: the pointee is `Sync`, so using it from another thread is sound; when that
+// use may happen is the protocol of `Call` (see `shade_range`).
+unsafe impl Send for ErasedPass {}

@@ -240,3 +240,48 @@ fn length_mismatches_are_errors_and_write_nothing() {
     );
     assert!(out.iter().all(|&c| c == Vec4::splat(-7.0)));
 }
+
+/// A call never waits for a helper job that has not started: with every thread of the
+/// global pool held busy, `shade_par` from outside the pool shades every range itself and
+/// returns the single-threaded bits (a form that waits for its helper jobs would block
+/// until a pool thread is free). The held threads are released afterwards either way.
+#[test]
+fn does_not_wait_for_helpers_that_have_not_started() {
+    use std::sync::mpsc;
+    use std::time::Duration;
+    let (started_tx, started) = mpsc::channel();
+    let release: Vec<mpsc::Sender<()>> = (0..rayon::current_num_threads())
+        .map(|_| {
+            let (release_tx, released) = mpsc::channel::<()>();
+            let started_tx = started_tx.clone();
+            rayon::spawn(move || {
+                started_tx.send(()).unwrap();
+                // Until the test sends or drops its end.
+                let _ = released.recv();
+            });
+            release_tx
+        })
+        .collect();
+    for _ in &release {
+        started
+            .recv_timeout(Duration::from_secs(60))
+            .expect("every pool thread takes a holding job");
+    }
+    let shader = shaders().swap_remove(0);
+    let vertices = VertexGenerator::BENCH.vertices(3 * TASK + 5);
+    let mut expected = vec![Vec4::ZERO; vertices.len()];
+    shader.shade(&vertices[..], &mut expected[..]).unwrap();
+    let (done_tx, done) = mpsc::channel();
+    let caller = std::thread::spawn(move || {
+        let mut got = vec![Vec4::ZERO; vertices.len()];
+        // Ranges of one batch: one helper job per other pool thread, none of which runs.
+        let result = shader.shade_par_with(&vertices[..], &mut got[..], 8);
+        done_tx.send((result, got)).unwrap();
+    });
+    let finished = done.recv_timeout(Duration::from_secs(60));
+    drop(release);
+    caller.join().unwrap();
+    let (result, got) = finished.expect("shade_par returned while every pool thread was busy");
+    result.unwrap();
+    assert_eq!(bits(&got), bits(&expected));
+}
