@@ -187,6 +187,8 @@ impl Shader {
         for _ in 0..helpers {
             let call = Arc::clone(&call);
             rayon::spawn(move || {
+                // The whole wrapper, which is `Send`: a closure would otherwise capture
+                // only its raw-pointer field, which is not.
                 let erased = erased;
                 let Some(_inside) = Inside::enter(&call) else {
                     return;

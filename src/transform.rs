@@ -382,9 +382,7 @@ impl Transform {
     #[must_use]
     pub fn clip_coordinates(&self, object_position: &Vec3x8) -> [f32x8; 4] {
         let p = *object_position;
-        let finite = finite_vectors(p, p);
-        self.clip_lanes(p)
-            .map(|c| finite.select(c, f32x8::splat(f32::NAN)))
+        self.clip_lanes(p, finite_vectors(p, p))
     }
 
     /// [`Transform::eye_coordinates`] on any lane type: the eye-space position and normal,
@@ -425,15 +423,17 @@ impl Transform {
         }
     }
 
-    /// [`Transform::clip_coordinates`] on any lane type.
+    /// [`Transform::clip_coordinates`] on any lane type: NaN outside the lanes `finite`
+    /// keeps (the caller's finite test of the object-space point).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn clip_lanes<L: Lanes>(&self, p: V3<L>) -> [L; 4] {
+    pub(crate) fn clip_lanes<L: Lanes>(&self, p: V3<L>, finite: L) -> [L; 4] {
         let c = &self.lanes.clip;
+        let nan = L::splat(f32::NAN);
         [
-            clip_row(p, c, 0),
-            clip_row(p, c, 1),
-            clip_row(p, c, 2),
-            clip_row(p, c, 3),
+            finite.select(clip_row(p, c, 0), nan),
+            finite.select(clip_row(p, c, 1), nan),
+            finite.select(clip_row(p, c, 2), nan),
+            finite.select(clip_row(p, c, 3), nan),
         ]
     }
 }

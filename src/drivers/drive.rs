@@ -516,11 +516,7 @@ impl<'a> FrontEnd<'a> {
                 stride: 16,
                 format: ColorFormat::Float,
             };
-            let mut c = self.transform.clip_lanes(object);
-            let nan = L::splat(f32::NAN);
-            for x in &mut c {
-                *x = eye.finite.select(*x, nan);
-            }
+            let c = self.transform.clip_lanes(object, eye.finite);
             // SAFETY: the caller's guarantee.
             unsafe { store(sink, start, count, c) };
         }
