@@ -369,7 +369,7 @@ impl Transform {
     /// backend's lanes.
     #[must_use]
     pub fn eye_coordinates(&self, object: &PointBatch) -> PointBatch {
-        let eye = self.eye_lanes(object.position, object.normal);
+        let eye = self.eye_lanes(object.position, object.normal, true);
         PointBatch {
             position: nan_outside(eye.position, eye.finite),
             normal: nan_outside(eye.normal, eye.finite),
@@ -389,32 +389,26 @@ impl Transform {
     /// saturated, and the mask of the lanes whose object-space position and normal are
     /// finite (which saturation hides: NaN becomes -`f32::MAX`). The drivers hand that
     /// mask to the kernel in place of its own finite test of the eye coordinates: the same
-    /// six fused operations, on the object-space input instead.
+    /// six fused operations, on the object-space input instead. With `positions` false the
+    /// position stays as it came, untransformed: for a state that lights from normals
+    /// alone (directional lights, an infinite viewer), whose kernel never reads it.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>) -> EyeLanes<L> {
+    pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>, positions: bool) -> EyeLanes<L> {
         let m = &self.lanes.modelview;
         let k = &self.lanes.normal;
-        // Written out rather than with closures: this runs inside the backends'
-        // `#[target_feature]` entry points, which a closure would not inherit.
-        let s = L::splat;
-        let position = V3 {
-            x: saturate(p.z.mul_add(
-                s(m[2][0]),
-                p.y.mul_add(s(m[1][0]), p.x.mul_add(s(m[0][0]), s(m[3][0]))),
-            )),
-            y: saturate(p.z.mul_add(
-                s(m[2][1]),
-                p.y.mul_add(s(m[1][1]), p.x.mul_add(s(m[0][1]), s(m[3][1]))),
-            )),
-            z: saturate(p.z.mul_add(
-                s(m[2][2]),
-                p.y.mul_add(s(m[1][2]), p.x.mul_add(s(m[0][2]), s(m[3][2]))),
-            )),
+        let position = if positions {
+            V3 {
+                x: affine_row(p, m, 0),
+                y: affine_row(p, m, 1),
+                z: affine_row(p, m, 2),
+            }
+        } else {
+            p
         };
         let normal = V3 {
-            x: saturate(n.z.mul_add(s(k[2][0]), n.y.mul_add(s(k[1][0]), n.x * s(k[0][0])))),
-            y: saturate(n.z.mul_add(s(k[2][1]), n.y.mul_add(s(k[1][1]), n.x * s(k[0][1])))),
-            z: saturate(n.z.mul_add(s(k[2][2]), n.y.mul_add(s(k[1][2]), n.x * s(k[0][2])))),
+            x: linear_row(n, k, 0),
+            y: linear_row(n, k, 1),
+            z: linear_row(n, k, 2),
         };
         EyeLanes {
             position,
@@ -430,29 +424,34 @@ impl Transform {
         let c = &self.lanes.clip;
         let nan = L::splat(f32::NAN);
         [
-            finite.select(clip_row(p, c, 0), nan),
-            finite.select(clip_row(p, c, 1), nan),
-            finite.select(clip_row(p, c, 2), nan),
-            finite.select(clip_row(p, c, 3), nan),
+            finite.select(affine_row(p, c, 0), nan),
+            finite.select(affine_row(p, c, 1), nan),
+            finite.select(affine_row(p, c, 2), nan),
+            finite.select(affine_row(p, c, 3), nan),
         ]
     }
 }
 
-/// Row `r` of P·MV (x, y, z, 1), saturated.
+/// Row `r` of the matrix `m` (columns x, y, z, translation) applied to (x, y, z, 1),
+/// saturated. Written out rather than with closures (here and in [`linear_row`]): this
+/// runs inside the backends' `#[target_feature]` entry points, which a closure would not
+/// inherit.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn clip_row<L: Lanes>(p: V3<L>, c: &[[f32; 4]; 4], r: usize) -> L {
+fn affine_row<L: Lanes, const R: usize>(p: V3<L>, m: &[[f32; R]; 4], r: usize) -> L {
     let s = L::splat;
-    saturate(p.z.mul_add(
-        s(c[2][r]),
-        p.y.mul_add(s(c[1][r]), p.x.mul_add(s(c[0][r]), s(c[3][r]))),
-    ))
+    p.z.mul_add(
+        s(m[2][r]),
+        p.y.mul_add(s(m[1][r]), p.x.mul_add(s(m[0][r]), s(m[3][r]))),
+    )
+    .saturate()
 }
 
-/// Clamps to ±`f32::MAX`, NaN to -`f32::MAX` (`maxps` returns its second operand when
-/// either is NaN, on every backend).
+/// Row `r` of the 3×3 matrix `m` (columns x, y, z) applied to `n`, saturated.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn saturate<L: Lanes>(v: L) -> L {
-    v.fast_max(L::splat(-f32::MAX)).fast_min(L::splat(f32::MAX))
+fn linear_row<L: Lanes>(n: V3<L>, m: &[[f32; 3]; 3], r: usize) -> L {
+    let s = L::splat;
+    n.z.mul_add(s(m[2][r]), n.y.mul_add(s(m[1][r]), n.x * s(m[0][r])))
+        .saturate()
 }
 
 /// `v` where `keep` is set, NaN elsewhere.

@@ -940,6 +940,63 @@ fn object_space_with_several_outputs_equals_the_front_end_driver() {
     assert_ne!(front, back);
 }
 
+#[test]
+fn positions_are_transformed_exactly_when_lighting_or_an_output_reads_them() {
+    // With only directional lights and an infinite viewer the kernel lights from normals
+    // alone, and the front end leaves the positions untransformed unless `eye_position` is
+    // stored. With a local viewer (VE = -V) or a positional light (VP = P - V) lighting
+    // needs them. In every case the colors are the bits of the run that stores every
+    // output (which transforms every position), and they pass the scalar comparison.
+    let directional = {
+        let mut s = busy_state();
+        s.lights.remove(0);
+        s.light_model.local_viewer = false;
+        s
+    };
+    let local_viewer = {
+        let mut s = directional.clone();
+        s.light_model.local_viewer = true;
+        s
+    };
+    let t = busy_transform();
+    let (p, n, c) = scatter(37);
+    let points: Vec<(Vec3, Vec3, Vec4)> = (0..37).map(|i| (p[i], n[i], c[i])).collect();
+    let color = ColorOutput::ALL
+        .iter()
+        .position(|&o| o == ColorOutput::Color)
+        .unwrap();
+    for (name, s) in [
+        ("directional lights, infinite viewer", directional),
+        ("directional lights, local viewer", local_viewer),
+        (
+            "positional and directional lights, local viewer",
+            busy_state(),
+        ),
+    ] {
+        for shader in common::shaders(&s) {
+            let b = shader.backend();
+            let all = run_front_end(&shader, &t, &points);
+            let report = compare_with_scalar(&s, t.state(), &points, &all.colors);
+            assert!(report.passed(), "{b:?}, {name}: {report}");
+            for (i, &(p, n, _)) in points.iter().enumerate() {
+                let r = reference_vertex(t.state(), s.normalize, p, n);
+                let scale = t.state().modelview.abs() * p.extend(1.0).abs();
+                for k in 0..3 {
+                    assert!(
+                        (all.eye[i][k] - r.position[k]).abs() <= 4.0 * f32::EPSILON * scale[k],
+                        "{b:?}, {name}: eye position {i}: {} vs scalar {}",
+                        all.eye[i],
+                        r.position
+                    );
+                }
+            }
+            let mut colors = vec![Vec4::ZERO; 37];
+            shader.shade_object_aos(&t, &p, &n, &mut colors).unwrap();
+            assert_eq!(colors, all.colors[color], "{b:?}, {name}");
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Property tests: the SIMD front end against the scalar one
 // ---------------------------------------------------------------------------------------

@@ -447,6 +447,8 @@ impl<'t> Sinks<'t> {
 /// The front end's prepared transform and its optional outputs, as raw pointers.
 pub(crate) struct FrontEnd<'a> {
     transform: &'a Transform,
+    /// Transform the positions: lighting reads them or `eye_position` stores them.
+    eye_positions: bool,
     clip: Option<*mut Vec4>,
     eye_position: Option<*mut Vec3>,
     eye_normal: Option<*mut Vec3>,
@@ -457,6 +459,7 @@ impl<'a> FrontEnd<'a> {
     /// points); valid while `vertex` stays borrowed.
     pub(crate) fn new(
         transform: &'a Transform,
+        lighting_reads_position: bool,
         vertex: &mut VertexOutputs<'_>,
         n: usize,
     ) -> Result<Self, ShadeError> {
@@ -475,6 +478,7 @@ impl<'a> FrontEnd<'a> {
         )?;
         Ok(Self {
             transform,
+            eye_positions: lighting_reads_position || vertex.eye_position.is_some(),
             clip: vertex.clip.as_deref_mut().map(<[Vec4]>::as_mut_ptr),
             eye_position: vertex.eye_position.as_deref_mut().map(<[Vec3]>::as_mut_ptr),
             eye_normal: vertex.eye_normal.as_deref_mut().map(<[Vec3]>::as_mut_ptr),
@@ -482,9 +486,10 @@ impl<'a> FrontEnd<'a> {
     }
 
     /// Only the transform.
-    pub(crate) fn transform_only(transform: &'a Transform) -> Self {
+    pub(crate) fn transform_only(transform: &'a Transform, lighting_reads_position: bool) -> Self {
         Self {
             transform,
+            eye_positions: lighting_reads_position,
             clip: None,
             eye_position: None,
             eye_normal: None,
@@ -508,7 +513,9 @@ impl<'a> FrontEnd<'a> {
         normalize: bool,
     ) -> L {
         let object = p.position;
-        let eye = self.transform.eye_lanes(p.position, p.normal);
+        let eye = self
+            .transform
+            .eye_lanes(p.position, p.normal, self.eye_positions);
         (p.position, p.normal) = (eye.position, eye.normal);
         if let Some(clip) = self.clip {
             let sink = Sink::Rows {
@@ -727,14 +734,19 @@ impl Shader {
         let n = input.len();
         check_targets(targets, n)?;
         let front_end = match transform {
-            Some((transform, vertex)) => Some(FrontEnd::new(transform, vertex, n)?),
+            Some((transform, vertex)) => Some(FrontEnd::new(
+                transform,
+                self.prepared.reads_position,
+                vertex,
+                n,
+            )?),
             None => None,
         };
         // Passes after the first recompute the colors for more targets: the transform
         // again, the vertex outputs not.
         let later = front_end
             .as_ref()
-            .map(|f| FrontEnd::transform_only(f.transform));
+            .map(|f| FrontEnd::transform_only(f.transform, self.prepared.reads_position));
         let mut rest = targets;
         let mut first = true;
         while first || !rest.is_empty() {

@@ -26,6 +26,15 @@ pub(crate) trait Lanes:
     fn mul_neg_add(self, a: Self, b: Self) -> Self;
     fn fast_max(self, o: Self) -> Self;
     fn fast_min(self, o: Self) -> Self;
+    /// Clamps to ±`f32::MAX`, NaN to -`f32::MAX`: ±∞ become ±`f32::MAX`, finite values
+    /// (signed zeros and subnormals included) stay as they are. The front end saturates
+    /// its transformed coordinates with it.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn saturate(self) -> Self {
+        // `maxps` returns its second operand when either is NaN, on every backend.
+        self.fast_max(Self::splat(-f32::MAX))
+            .fast_min(Self::splat(f32::MAX))
+    }
     fn simd_ge(self, o: Self) -> Self;
     fn simd_gt(self, o: Self) -> Self;
     fn simd_le(self, o: Self) -> Self;
@@ -324,6 +333,7 @@ impl<L: Lanes> Lanes for Pair<L> {
         mul_neg_add(a, b),
         fast_max(o),
         fast_min(o),
+        saturate(),
         simd_ge(o),
         simd_gt(o),
         simd_le(o),

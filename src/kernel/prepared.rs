@@ -31,6 +31,10 @@ pub(crate) struct Prepared {
     pub separate_specular: bool,
     pub clamp_vertex_color: bool,
     pub normalize: bool,
+    /// The kernel reads the eye-space positions: a local viewer or a positional light.
+    /// Without either it lights from normals alone, and the front end leaves the
+    /// positions untransformed.
+    pub reads_position: bool,
 }
 
 /// How many prepared lights a [`Prepared`] holds inline: OpenGL's minimum `GL_MAX_LIGHTS`.
@@ -245,6 +249,8 @@ impl Prepared {
             separate_specular: state.light_model.separate_specular(),
             clamp_vertex_color: state.clamp_vertex_color,
             normalize: state.normalize,
+            reads_position: state.light_model.local_viewer
+                || state.lights.iter().any(|l| !l.is_directional()),
         }
     }
 }

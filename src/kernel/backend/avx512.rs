@@ -124,6 +124,18 @@ impl Lanes for Avx512 {
         recip_estimate() _mm512_rcp14_ps,
         rsqrt_estimate() _mm512_rsqrt14_ps,
     );
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn saturate(self) -> Self {
+        // One `vfixupimmps` in place of `vmaxps` + `vminps`, with the same result for
+        // every input: it classifies each lane and replaces it by the token its class's
+        // nibble of the table names (class: 0 QNaN, 1 SNaN, 2 zero, 3 +1, 4 -inf, 5 +inf,
+        // 6 negative, 7 positive; token: 1 the lane itself, 14 +f32::MAX, 15 -f32::MAX).
+        // Without DAZ a subnormal classes as negative or positive, so it stays, as do
+        // signed zeros; the immediate 0 reports no exceptions.
+        const TABLE: i32 = 0x11EF_11FF;
+        // SAFETY: AVX-512F is available (module invariant).
+        Avx512(unsafe { _mm512_fixupimm_ps::<0>(self.0, self.0, _mm512_set1_epi32(TABLE)) })
+    }
     compare_methods!(
         simd_ge _CMP_GE_OQ,
         simd_gt _CMP_GT_OQ,

@@ -194,6 +194,7 @@ pub(super) fn check_exact_ops<L: Lanes>() {
     same_as_wide!(L, "neg", one(), |x| -x);
     same_as_wide!(L, "fast_max", two(), |x, y| Lanes::fast_max(x, y));
     same_as_wide!(L, "fast_min", two(), |x, y| Lanes::fast_min(x, y));
+    same_as_wide!(L, "saturate", one(), |x| Lanes::saturate(x));
     same_as_wide!(L, "simd_ge", two(), |x, y| Lanes::simd_ge(x, y));
     same_as_wide!(L, "simd_gt", two(), |x, y| Lanes::simd_gt(x, y));
     same_as_wide!(L, "simd_le", two(), |x, y| Lanes::simd_le(x, y));
