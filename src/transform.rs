@@ -51,6 +51,9 @@
 //! - **Eye and clip coordinates saturate at ±`f32::MAX`**: a finite point that overflows f32
 //!   when transformed (or whose products overflow with opposite signs, inf − inf) gets
 //!   ±`f32::MAX` instead of an infinity or NaN, so finite input never produces NaN colors.
+//!   Setup also computes a bound B from the matrices (at most 2^60) below which no input
+//!   can overflow; a group of points whose components are all within it, which is every
+//!   group of ordinary input, skips the saturation, since it would change nothing.
 //! - **A non-finite point stays non-finite**: a point whose object-space position or normal
 //!   holds NaN or an infinity gets NaN eye and clip coordinates, eye normal and colors, as
 //!   non-finite input does in eye space (not the ±`f32::MAX` saturation would make of it).
@@ -235,6 +238,9 @@ struct LaneMatrices {
     normal: [[f32; 3]; 3],
     /// P·MV.
     clip: [[f32; 4]; 4],
+    /// B²: an input point whose position and normal components are all at most B in
+    /// magnitude cannot overflow the modelview or the normal matrix (see [`input_bound`]).
+    bound2: f32,
 }
 
 /// A validated [`TransformState`], prepared for the SIMD front end (see the
@@ -326,6 +332,7 @@ impl Transform {
             clip: core::array::from_fn(|c| {
                 core::array::from_fn(|r| modelview_projection.col(c)[r])
             }),
+            bound2: input_bound(mv, &lane_normal).powi(2) as f32,
         };
         Ok(Self {
             state: *state,
@@ -396,7 +403,7 @@ impl Transform {
     pub(crate) fn eye_lanes<L: Lanes>(&self, p: V3<L>, n: V3<L>, positions: bool) -> EyeLanes<L> {
         let m = &self.lanes.modelview;
         let k = &self.lanes.normal;
-        let position = if positions {
+        let mut position = if positions {
             V3 {
                 x: affine_row(p, m, 0),
                 y: affine_row(p, m, 1),
@@ -405,15 +412,36 @@ impl Transform {
         } else {
             p
         };
-        let normal = V3 {
+        let mut normal = V3 {
             x: linear_row(n, k, 0),
             y: linear_row(n, k, 1),
             z: linear_row(n, k, 2),
         };
+        // |p|² + |n|² <= B² in every lane: finite input that cannot overflow, so the
+        // coordinates need no saturation (it would leave them as they are). The same six
+        // fused operations as the finite test, which only a group with a lane outside
+        // the bound (non-finite or huge input, so rare) goes on to run.
+        let sum = n.z.mul_add(
+            n.z,
+            n.y.mul_add(
+                n.y,
+                n.x.mul_add(n.x, p.z.mul_add(p.z, p.y.mul_add(p.y, p.x * p.x))),
+            ),
+        );
+        let bounded = sum.simd_le(L::splat(self.lanes.bound2));
+        let finite = if bounded.all() {
+            bounded
+        } else {
+            if positions {
+                position = saturate3(position);
+            }
+            normal = saturate3(normal);
+            finite_vectors(p, n)
+        };
         EyeLanes {
             position,
             normal,
-            finite: finite_vectors(p, n),
+            finite,
         }
     }
 
@@ -424,16 +452,16 @@ impl Transform {
         let c = &self.lanes.clip;
         let nan = L::splat(f32::NAN);
         [
-            finite.select(affine_row(p, c, 0), nan),
-            finite.select(affine_row(p, c, 1), nan),
-            finite.select(affine_row(p, c, 2), nan),
-            finite.select(affine_row(p, c, 3), nan),
+            finite.select(affine_row(p, c, 0).saturate(), nan),
+            finite.select(affine_row(p, c, 1).saturate(), nan),
+            finite.select(affine_row(p, c, 2).saturate(), nan),
+            finite.select(affine_row(p, c, 3).saturate(), nan),
         ]
     }
 }
 
 /// Row `r` of the matrix `m` (columns x, y, z, translation) applied to (x, y, z, 1),
-/// saturated. Written out rather than with closures (here and in [`linear_row`]): this
+/// unsaturated. Written out rather than with closures (here and in [`linear_row`]): this
 /// runs inside the backends' `#[target_feature]` entry points, which a closure would not
 /// inherit.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
@@ -443,15 +471,45 @@ fn affine_row<L: Lanes, const R: usize>(p: V3<L>, m: &[[f32; R]; 4], r: usize) -
         s(m[2][r]),
         p.y.mul_add(s(m[1][r]), p.x.mul_add(s(m[0][r]), s(m[3][r]))),
     )
-    .saturate()
 }
 
-/// Row `r` of the 3×3 matrix `m` (columns x, y, z) applied to `n`, saturated.
+/// Each component of `v` clamped to ±`f32::MAX`, NaN to -`f32::MAX` ([`Lanes::saturate`]).
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+fn saturate3<L: Lanes>(v: V3<L>) -> V3<L> {
+    V3 {
+        x: v.x.saturate(),
+        y: v.y.saturate(),
+        z: v.z.saturate(),
+    }
+}
+
+/// The largest B (at most 2^60) such that an input point whose position and normal
+/// components are all at most B in magnitude overflows neither `modelview`'s rows x, y, z
+/// nor `normal`'s: each result is then at most f32::MAX / 4, which leaves room for the
+/// rounding of the four fused steps. 0 when a translation alone exceeds that.
+fn input_bound(modelview: &Mat4, normal: &Mat3) -> f64 {
+    let quarter = f64::from(f32::MAX) / 4.0;
+    let mut bound = 2f64.powi(60);
+    for r in 0..3 {
+        let linear: f64 = (0..3).map(|c| f64::from(modelview.col(c)[r].abs())).sum();
+        let translation = f64::from(modelview.col(3)[r].abs());
+        let normal_row: f64 = (0..3).map(|c| f64::from(normal.col(c)[r].abs())).sum();
+        if translation > quarter {
+            return 0.0;
+        }
+        // A zero row bounds nothing: x / 0 = ∞.
+        bound = bound
+            .min((quarter - translation) / linear)
+            .min(quarter / normal_row);
+    }
+    bound
+}
+
+/// Row `r` of the 3×3 matrix `m` (columns x, y, z) applied to `n`, unsaturated.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn linear_row<L: Lanes>(n: V3<L>, m: &[[f32; 3]; 3], r: usize) -> L {
     let s = L::splat;
     n.z.mul_add(s(m[2][r]), n.y.mul_add(s(m[1][r]), n.x * s(m[0][r])))
-        .saturate()
 }
 
 /// `v` where `keep` is set, NaN elsewhere.
@@ -573,6 +631,29 @@ pub fn reference_shade(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn input_bound_keeps_every_transformed_component_within_a_quarter_of_f32_max() {
+        let quarter = f64::from(f32::MAX) / 4.0;
+        // The identity: the cap, 2^60, far below f32::MAX / 4.
+        assert_eq!(input_bound(&Mat4::IDENTITY, &Mat3::IDENTITY), 2f64.powi(60));
+        // Every entry 1e30: a row of three sums to 3e30, so B = (f32::MAX / 4) / 3e30,
+        // and the normal matrix (entries 1e-30) bounds nothing tighter.
+        let big = Mat4::from_cols_array(&[1e30; 16]);
+        let big3 = Mat3::from_mat4(big);
+        let b = input_bound(&big, &Mat3::from_cols_array(&[1e-30; 9]));
+        let row = 3.0 * f64::from(1e30f32);
+        assert_eq!(b, (quarter - f64::from(1e30f32)) / row);
+        // A point at the bound in every component lands at f32::MAX / 4, finite.
+        let at = Vec3::splat(b as f32);
+        assert!((big3 * at).abs().max_element() <= 1.01 * quarter as f32);
+        // The normal matrix bounds it when it is the larger: 1e30 entries there.
+        let b = input_bound(&Mat4::IDENTITY, &big3);
+        assert_eq!(b, quarter / row);
+        // A translation beyond f32::MAX / 4 leaves no room: every group saturates.
+        let far = Mat4::from_translation(Vec3::new(0.0, 1e38, 0.0));
+        assert_eq!(input_bound(&far, &Mat3::IDENTITY), 0.0);
+    }
 
     #[test]
     fn identity_has_identity_normal_matrix_and_unit_rescale() {

@@ -505,7 +505,9 @@ type Spoil = fn(&mut Vec3, &mut Vec3);
 #[test]
 fn non_finite_object_input_is_nan_and_leaves_its_neighbours_alone() {
     // Saturation would make ±f32::MAX of these (NaN to -f32::MAX), and light them as
-    // finite points: the rule is instead that of eye space, NaN in every output.
+    // finite points: the rule is instead that of eye space, NaN in every output. A group
+    // with a bad point takes the front end's saturating path and the same group without
+    // it the unsaturated one, so the bitwise neighbours hold the two paths to one result.
     let (p, n, _) = scatter(37);
     let bad: [(usize, Spoil); 4] = [
         (3, |p, _| p.x = f32::NAN),

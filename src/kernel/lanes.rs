@@ -42,6 +42,8 @@ pub(crate) trait Lanes:
     fn simd_eq(self, o: Self) -> Self;
     /// `self` is a mask: `t` where set, `f` elsewhere.
     fn select(self, t: Self, f: Self) -> Self;
+    /// `self` is a mask: every lane is set.
+    fn all(self) -> bool;
     fn sqrt(self) -> Self;
     /// The hardware reciprocal estimate (about 12 bits).
     fn recip_estimate(self) -> Self;
@@ -171,6 +173,10 @@ impl Lanes for f32x8 {
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn select(self, t: Self, f: Self) -> Self {
         f32x8::select(self, t, f)
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn all(self) -> bool {
+        f32x8::all(self)
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn sqrt(self) -> Self {
@@ -349,6 +355,10 @@ impl<L: Lanes> Lanes for Pair<L> {
         let (e0, m0) = self.0.exponent_mantissa();
         let (e1, m1) = self.1.exponent_mantissa();
         (Pair(e0, e1), Pair(m0, m1))
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn all(self) -> bool {
+        self.0.all() & self.1.all()
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn two_to_the(shifted: Self) -> Self {

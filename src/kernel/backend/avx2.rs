@@ -106,6 +106,12 @@ impl Lanes for Avx2 {
         Avx2(unsafe { _mm256_blendv_ps(f.0, t.0, self.0) })
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn all(self) -> bool {
+        // The sign bits, as `wide`'s `all` reads them.
+        // SAFETY: AVX is available (module invariant).
+        unsafe { _mm256_movemask_ps(self.0) == 0xFF }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         // The same bit tricks as the `f32x8` impl, so the results match it for every input.
         // SAFETY: AVX and AVX2 are available (module invariant).

@@ -152,6 +152,13 @@ impl Lanes for Avx512 {
         from_bits(unsafe { _mm512_ternarylogic_epi32::<0xCA>(bits(self), bits(t), bits(f)) })
     }
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn all(self) -> bool {
+        // The sign bits, as `wide`'s `all` reads them (`vpcmpd` against zero: F, not DQ's
+        // `vpmovd2m`).
+        // SAFETY: AVX-512F is available (module invariant).
+        unsafe { _mm512_cmplt_epi32_mask(bits(self), _mm512_setzero_si512()) == 0xFFFF }
+    }
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn exponent_mantissa(self) -> (Self, Self) {
         // The same bit tricks as the `f32x8` impl, so the results match it for every input.
         // SAFETY: AVX-512F is available (module invariant).
