@@ -250,18 +250,30 @@ impl Exponent {
     }
 }
 
-/// `x^n` by repeated squaring, unsaturated. Its relative error is at most about n/2 ulp,
+/// `x^n` (n in 1 ..= 128) by repeated squaring, unsaturated. Its relative error is at most about n/2 ulp,
 /// inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush small bases
 /// first, so that no square in the chain is subnormal.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn squarings<L: Lanes>(x: L, n: u32) -> L {
-    // Skip the trailing zero bits first, so the common powers of two are pure squaring.
+    // The trailing zero bits first, so the common powers of two are pure squaring: their
+    // count (at most 7 for n <= 128) in binary, three tests of a constant in place of a
+    // loop whose control cost five scalar instructions per squaring.
+    let zeros = n.trailing_zeros();
     let mut base = x;
-    let mut n = n;
-    while n & 1 == 0 {
+    if zeros & 4 != 0 {
         base = base * base;
-        n >>= 1;
+        base = base * base;
+        base = base * base;
+        base = base * base;
     }
+    if zeros & 2 != 0 {
+        base = base * base;
+        base = base * base;
+    }
+    if zeros & 1 != 0 {
+        base = base * base;
+    }
+    let mut n = n >> zeros;
     let mut acc = base;
     n >>= 1;
     while n != 0 {
