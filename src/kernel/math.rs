@@ -250,9 +250,9 @@ impl Exponent {
     }
 }
 
-/// `x^n` (n in 1 ..= 128) by repeated squaring, unsaturated. Its relative error is at most about n/2 ulp,
-/// inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush small bases
-/// first, so that no square in the chain is subnormal.
+/// `x^n` (n in 1 ..= 128) by repeated squaring, unsaturated. Its relative error is at most
+/// about n/2 ulp, inside the n·2.4e-7 the accuracy rules allow a power term. Callers flush
+/// small bases first, so that no square in the chain is subnormal.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 fn squarings<L: Lanes>(x: L, n: u32) -> L {
     // The trailing zero bits first, so the common powers of two are pure squaring: their
