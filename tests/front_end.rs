@@ -948,7 +948,8 @@ fn positions_are_transformed_exactly_when_lighting_or_an_output_reads_them() {
     // alone, and the front end leaves the positions untransformed unless `eye_position` is
     // stored. With a local viewer (VE = -V) or a positional light (VP = P - V) lighting
     // needs them. In every case the colors are the bits of the run that stores every
-    // output (which transforms every position), and they pass the scalar comparison.
+    // output (which transforms every position), they pass the scalar comparison, and the
+    // stored eye coordinates match the scalar front end's.
     let directional = {
         let mut s = busy_state();
         s.lights.remove(0);
@@ -980,17 +981,8 @@ fn positions_are_transformed_exactly_when_lighting_or_an_output_reads_them() {
             let all = run_front_end(&shader, &t, &points);
             let report = compare_with_scalar(&s, t.state(), &points, &all.colors);
             assert!(report.passed(), "{b:?}, {name}: {report}");
-            for (i, &(p, n, _)) in points.iter().enumerate() {
-                let r = reference_vertex(t.state(), s.normalize, p, n);
-                let scale = t.state().modelview.abs() * p.extend(1.0).abs();
-                for k in 0..3 {
-                    assert!(
-                        (all.eye[i][k] - r.position[k]).abs() <= 4.0 * f32::EPSILON * scale[k],
-                        "{b:?}, {name}: eye position {i}: {} vs scalar {}",
-                        all.eye[i],
-                        r.position
-                    );
-                }
+            if let Err(e) = check_eye_space(&s, &t, &points, &all) {
+                panic!("{b:?}, {name}: {e}");
             }
             let mut colors = vec![Vec4::ZERO; 37];
             shader.shade_object_aos(&t, &p, &n, &mut colors).unwrap();
