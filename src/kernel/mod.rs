@@ -587,6 +587,19 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
     }
 }
 
+/// What both faces' passes of one light read: its geometry, att·spot and the front
+/// face's dot products.
+struct FaceLight<'a, L> {
+    index: usize,
+    light: &'a PreparedLight,
+    g: &'a Geometry<L>,
+    /// n⊙VP and n⊙ĥ for the front face (the back face negates them).
+    n_dot_vp: L,
+    n_dot_h: L,
+    /// att·spot.
+    scale: L,
+}
+
 /// The halfway vector VP + e (not normalized), |VP + e|² and 1/|VP + e| (0 where it is
 /// treated as zero, see [`normalize_or_zero`]). VP and e are unit or zero vectors, so
 /// |VP + e|² <= 4 needs no overflow test.
@@ -670,9 +683,10 @@ fn emission_plus<L: Lanes>(face: &PreparedFace, rgb: V3<L>) -> V3<L> {
 
 impl Prepared {
     /// The kernel: lights one group of points, handing every term to `sink`. `FACES` (1, or
-    /// 2 with two-sided lighting) is a constant so the face loops unroll and the sink's
-    /// per-face accumulators stay in registers; `COLOR_MATERIAL` compiles the per-point
-    /// material products out of the common case.
+    /// 2 with two-sided lighting) is a constant and each face of a light is a call of its
+    /// own, so the face index is a constant and the sink's per-face accumulators stay in
+    /// registers; `COLOR_MATERIAL` compiles the per-point material products out of the
+    /// common case.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn run<L: Lanes, S: Sink<L>, const FACES: usize, const COLOR_MATERIAL: bool>(
         &self,
@@ -702,46 +716,71 @@ impl Prepared {
                 None => n.dot(g.h),
             };
             let scale = g.attenuation * g.spot;
-            for f in 0..FACES {
-                let face = &self.faces[f];
-                // The back face lights -n: both dot products change sign.
-                let (n_dot_vp_signed, n_dot_h_signed) = if f == 0 {
-                    (n_dot_vp_front, n_dot_h_front)
-                } else {
-                    (-n_dot_vp_front, -n_dot_h_front)
-                };
-                let zero = L::splat(0.0);
-                let gate = n_dot_vp_signed.simd_gt(zero);
-                let n_dot_vp = n_dot_vp_signed
-                    .fast_max(zero)
-                    .fast_min(L::splat(FACTOR_LIMIT));
-                let n_dot_h = n_dot_h_signed.fast_max(zero);
-                let specular_factor = face.shininess.pow(n_dot_h) & gate;
-                let [ambient_product, diffuse_product, specular_product] =
-                    products::<L, COLOR_MATERIAL>(face, f, light, p.rgb);
-                sink.light(
-                    f,
-                    index,
-                    &LightLanes {
-                        attenuation: g.attenuation,
-                        spot: g.spot,
-                        gate,
-                        n_dot_vp,
-                        n_dot_h,
-                        ambient_coefficient: scale,
-                        diffuse_coefficient: scale * n_dot_vp,
-                        specular_coefficient: scale * specular_factor,
-                        specular_factor,
-                        ambient_product,
-                        diffuse_product,
-                        specular_product,
-                        n_dot_vp_signed,
-                        spot_cone_margin: g.spot_cone_margin,
-                        half_length: g.half_length,
-                    },
-                );
+            // A call per face, not a loop over 0..FACES: LLVM left that loop rolled (its body
+            // is large), so two-sided lighting kept the accumulators in memory, indexed at
+            // run time, and issued a third more instructions per point.
+            let front = FaceLight {
+                index,
+                light,
+                g: &g,
+                n_dot_vp: n_dot_vp_front,
+                n_dot_h: n_dot_h_front,
+                scale,
+            };
+            self.light_face::<L, S, COLOR_MATERIAL>(0, &front, p, sink);
+            if FACES == 2 {
+                self.light_face::<L, S, COLOR_MATERIAL>(1, &front, p, sink);
             }
         }
+    }
+
+    /// One light's terms for face `f` (0 front, 1 back), handed to `sink`.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn light_face<L: Lanes, S: Sink<L>, const COLOR_MATERIAL: bool>(
+        &self,
+        f: usize,
+        t: &FaceLight<'_, L>,
+        p: &Points<L>,
+        sink: &mut S,
+    ) {
+        let (g, light, index) = (t.g, t.light, t.index);
+        let face = &self.faces[f];
+        // The back face lights -n: both dot products change sign.
+        let (n_dot_vp_signed, n_dot_h_signed) = if f == 0 {
+            (t.n_dot_vp, t.n_dot_h)
+        } else {
+            (-t.n_dot_vp, -t.n_dot_h)
+        };
+        let zero = L::splat(0.0);
+        let gate = n_dot_vp_signed.simd_gt(zero);
+        let n_dot_vp = n_dot_vp_signed
+            .fast_max(zero)
+            .fast_min(L::splat(FACTOR_LIMIT));
+        let n_dot_h = n_dot_h_signed.fast_max(zero);
+        let specular_factor = face.shininess.pow(n_dot_h) & gate;
+        let [ambient_product, diffuse_product, specular_product] =
+            products::<L, COLOR_MATERIAL>(face, f, light, p.rgb);
+        sink.light(
+            f,
+            index,
+            &LightLanes {
+                attenuation: g.attenuation,
+                spot: g.spot,
+                gate,
+                n_dot_vp,
+                n_dot_h,
+                ambient_coefficient: t.scale,
+                diffuse_coefficient: t.scale * n_dot_vp,
+                specular_coefficient: t.scale * specular_factor,
+                specular_factor,
+                ambient_product,
+                diffuse_product,
+                specular_product,
+                n_dot_vp_signed,
+                spot_cone_margin: g.spot_cone_margin,
+                half_length: g.half_length,
+            },
+        );
     }
 
     /// The accumulated colors of one group of points, all faces. Inlined into the driver
