@@ -10,6 +10,9 @@
 //! - `rgba8`: `SoaPoints` in, `[[u8; 4]]` out;
 //! - `par`: `Shader::shade_par`, `SoaPoints` in, `SoaColorsMut` out, on
 //!   rayon's global pool (one thread per core);
+//! - `aos_both_faces` (two-sided scenarios only): `[Vertex]` in, the front and the back
+//!   face's colors into two `[Vec4]` through `Outputs`, so that both faces are lit (the
+//!   other paths store the front face only, and the kernel skips what no output reads);
 //!
 //! throughput in points. `parallel/{scenario}/{n}/{serial,par}` (n = 256, 4096, 65536)
 //! puts `shade` and `shade_par` side by side on SoA input and output. `memory/copy/{bytes}`
@@ -26,7 +29,9 @@ use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput
 use criterion::{criterion_group, criterion_main};
 use gl_lighting::glam;
 use gl_lighting::scenarios::{ScenarioFile, SoaVertices};
-use gl_lighting::{Backend, Shader, SoaColorsMut, Vertex, instruction_set, reference};
+use gl_lighting::{
+    Backend, ColorOutput, Outputs, Shader, SoaColorsMut, Vertex, instruction_set, reference,
+};
 use glam::{Vec3, Vec4};
 use std::hint::black_box;
 use std::time::Duration;
@@ -67,6 +72,7 @@ struct Input {
 struct Colors {
     soa: [Vec<f32>; 4],
     vec4: Vec<Vec4>,
+    back_vec4: Vec<Vec4>,
     rgba8: Vec<[u8; 4]>,
 }
 
@@ -75,6 +81,7 @@ impl Colors {
         Self {
             soa: core::array::from_fn(|_| vec![0.0; n]),
             vec4: vec![Vec4::ZERO; n],
+            back_vec4: vec![Vec4::ZERO; n],
             rgba8: vec![[0; 4]; n],
         }
     }
@@ -134,10 +141,21 @@ fn shade(c: &mut Criterion) {
             group.bench_function("par", |b| {
                 b.iter(|| shader.shade_par(black_box(&input.soa.points()), &mut out.soa_mut()))
             });
+            if scenario.state.light_model.two_side {
+                group.bench_function("aos_both_faces", |b| {
+                    b.iter(|| {
+                        let mut outputs = Outputs::new()
+                            .with(ColorOutput::Color, &mut out.vec4[..])
+                            .with(ColorOutput::BackColor, &mut out.back_vec4[..]);
+                        shader.shade(black_box(&input.vertices[..]), &mut outputs)
+                    })
+                });
+            }
             group.finish();
         }
         black_box(&out.soa);
         black_box(&out.vec4);
+        black_box(&out.back_vec4);
         black_box(&out.rgba8);
     }
 }
