@@ -587,19 +587,6 @@ fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>
     }
 }
 
-/// What both faces' passes of one light read: its geometry, att·spot and the front
-/// face's dot products.
-struct FaceLight<'a, L> {
-    index: usize,
-    light: &'a PreparedLight,
-    g: &'a Geometry<L>,
-    /// n⊙VP and n⊙ĥ for the front face (the back face negates them).
-    n_dot_vp: L,
-    n_dot_h: L,
-    /// att·spot.
-    scale: L,
-}
-
 /// The halfway vector VP + e (not normalized), |VP + e|² and 1/|VP + e| (0 where it is
 /// treated as zero, see [`normalize_or_zero`]). VP and e are unit or zero vectors, so
 /// |VP + e|² <= 4 needs no overflow test.
@@ -679,6 +666,19 @@ fn emission_plus<L: Lanes>(face: &PreparedFace, rgb: V3<L>) -> V3<L> {
         y: rgb.y * L::splat(face.scene_ambient.y),
         z: rgb.z * L::splat(face.scene_ambient.z),
     }))
+}
+
+/// What both faces' passes of one light read: its geometry, att·spot and the front
+/// face's dot products.
+struct FaceLight<'a, L> {
+    index: usize,
+    light: &'a PreparedLight,
+    g: &'a Geometry<L>,
+    /// n⊙VP and n⊙ĥ for the front face (the back face negates them).
+    n_dot_vp: L,
+    n_dot_h: L,
+    /// att·spot.
+    scale: L,
 }
 
 impl Prepared {
