@@ -94,7 +94,7 @@ impl Shader {
                 // A unit of several batches shades copies of this one beside it.
                 let batches = [*self.1; MAX_GROUP_BATCHES];
                 let points = Points::<U>::from_batches(&batches[..U::BATCHES]);
-                self.0.shade_group::<U>(&points, None, |k, c| {
+                self.0.shade_group::<U>(&points, None, true, |k, c| {
                     if k == 0 {
                         colors = c;
                     }

@@ -586,6 +586,23 @@ fn every_layout_and_output_matches_the_reference_at_every_length() {
                     "Outputs vs AoS, {n} points"
                 );
                 assert_eq!(color_bytes, bytes, "RGBA8 in Outputs vs alone, {n} points");
+                // Front outputs alone (no back face to light, even when two-sided): the same
+                // bits as beside the back ones.
+                let mut front_primary = vec![Vec4::NAN; n];
+                let mut front_secondary = vec![Vec4::NAN; n];
+                shader
+                    .shade(
+                        &colored,
+                        &mut Outputs::new()
+                            .with(ColorOutput::Primary, front_primary.as_mut_slice())
+                            .with(ColorOutput::Secondary, front_secondary.as_mut_slice()),
+                    )
+                    .unwrap();
+                assert_eq!(
+                    (bits(&front_primary), bits(&front_secondary)),
+                    (bits(&primary), bits(&secondary)),
+                    "front outputs alone vs beside the back ones, {n} points"
+                );
                 rounding += assert_rgba8_matches(
                     &state,
                     &colored,

@@ -582,15 +582,17 @@ pub(crate) struct Pass<'p, 'a, 't> {
 
 impl<'t> Pass<'_, '_, 't> {
     /// Loads, lights and stores one group of `count` points from `start`. `ONLY_COLOR`:
-    /// every sink receives [`ColorOutput::Color`], so the other outputs (and, when only
-    /// the front is stored, the back face) are compiled out of the kernel; with an output
-    /// chosen at run time, all six stay live in every group, which cost the cheap
-    /// scenarios up to half their speed (measured: dir1 1.8x slower).
+    /// every sink receives [`ColorOutput::Color`], so the other outputs (and the back face)
+    /// are compiled out of the kernel; with an output chosen at run time, all six stay live
+    /// in every group, which cost the cheap scenarios up to half their speed (measured:
+    /// dir1 1.8x slower). `light_back`: some sink takes a back face's colors (otherwise a
+    /// two-sided state lights the front face alone).
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn group<L: Lanes, const ONLY_COLOR: bool>(
         &self,
         input: &Input<'_>,
         single: Option<(ColorOutput, Sink<'t>)>,
+        light_back: bool,
         start: usize,
         count: usize,
     ) {
@@ -607,6 +609,7 @@ impl<'t> Pass<'_, '_, 't> {
         self.prepared.shade_group::<L>(
             &p,
             finite_geometry,
+            light_back,
             StoreGroup::<ONLY_COLOR> {
                 single,
                 sinks: self.sinks.as_slice(),
@@ -619,7 +622,7 @@ impl<'t> Pass<'_, '_, 't> {
     /// Full groups while they last, then the backend's smallest unit, as [`LaneTask::run`]
     /// describes.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-    fn rows<G: Lanes, U: Lanes, const ONLY_COLOR: bool>(&self) {
+    fn rows<G: Lanes, U: Lanes, const ONLY_COLOR: bool>(&self, light_back: bool) {
         // The input and a single sink as locals: every store goes through a raw pointer
         // that might alias them for all LLVM knows, so read through `self` they would be
         // loaded again every group (measured: 7 instructions per group of 16 on avx2).
@@ -631,12 +634,13 @@ impl<'t> Pass<'_, '_, 't> {
         let mut start = self.start;
         let width = G::BATCHES * LANES;
         while self.end - start >= width {
-            self.group::<G, ONLY_COLOR>(&input, single, start, width);
+            self.group::<G, ONLY_COLOR>(&input, single, light_back, start, width);
             start += width;
         }
         let width = U::BATCHES * LANES;
         while start < self.end {
-            self.group::<U, ONLY_COLOR>(&input, single, start, (self.end - start).min(width));
+            let count = (self.end - start).min(width);
+            self.group::<U, ONLY_COLOR>(&input, single, light_back, start, count);
             start += width;
         }
     }
@@ -650,15 +654,12 @@ impl LaneTask for Pass<'_, '_, '_> {
     /// independent work for the core to overlap.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     fn run<G: Lanes, U: Lanes>(self) {
-        if self
-            .sinks
-            .as_slice()
-            .iter()
-            .all(|(which, _)| *which == ColorOutput::Color)
-        {
-            self.rows::<G, U, true>();
+        let sinks = self.sinks.as_slice();
+        if sinks.iter().all(|(which, _)| *which == ColorOutput::Color) {
+            self.rows::<G, U, true>(false);
         } else {
-            self.rows::<G, U, false>();
+            let light_back = sinks.iter().any(|(which, _)| which.is_back());
+            self.rows::<G, U, false>(light_back);
         }
     }
 }

@@ -810,16 +810,20 @@ impl Prepared {
     ///
     /// `finite_geometry` is the mask of the lanes whose position and normal count as finite
     /// when the caller decides it (the front end: its object-space input); `None` has the
-    /// kernel test `p`'s.
+    /// kernel test `p`'s. `light_back` says whether `emit` reads the back face's colors:
+    /// without it a two-sided state lights the front face alone, and the back colors `emit`
+    /// sees are zero, so only a caller that stores none may pass `false`.
     #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
     pub(crate) fn shade_group<L: Lanes>(
         &self,
         p: &Points<L>,
         finite_geometry: Option<L>,
+        light_back: bool,
         mut emit: impl Emit,
     ) {
         let f = finite_geometry;
-        let [front, back] = match (self.two_sided, self.color_material) {
+        let two_sided = self.two_sided && light_back;
+        let [front, back] = match (two_sided, self.color_material) {
             (true, true) => self.accumulate::<_, 2, true>(p, f),
             (true, false) => self.accumulate::<_, 2, false>(p, f),
             (false, true) => self.accumulate::<_, 1, true>(p, f),
@@ -828,7 +832,7 @@ impl Prepared {
         emit.emit(&GroupColors {
             front,
             back,
-            two_sided: self.two_sided,
+            two_sided,
         });
     }
 
