@@ -27,6 +27,10 @@
 //!   normalized spot direction) the light is inside when t >= cos(cutoff), with cos(90°)
 //!   taken as exactly 0, so a 90° cutoff lights exactly the front half-space. Inside, the
 //!   factor is max(t, 0)^exponent. The cone applies to directional lights too.
+//! - **The spot cosine is rounded once**: t is computed in f64 from the f32 vectors P - V
+//!   (a directional light's xyz) and s_hat and rounded to f32 once, so it is the nearest
+//!   f32 to the exact cosine of those vectors, and t^exponent near the axis carries no
+//!   error of the reference's own into a comparison.
 //! - **Homogeneous light positions**: w != 0 positions are divided by w; w = 0 lights have
 //!   no attenuation (att = 1).
 //! - **Zero vectors normalize to zero**: a vector whose squared length is below
@@ -290,9 +294,12 @@ fn face_terms(state: &LightingState, m: &Material, v: Vec3, n: Vec3) -> FaceTerm
 
 fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: Vec3) -> LightTerms {
     // VP: the unit vector from the point toward the light, and the attenuation.
+    let to_light = if light.position.w != 0.0 {
+        light.position.xyz() / light.position.w - v
+    } else {
+        light.position.xyz()
+    };
     let (vp, attenuation) = if light.position.w != 0.0 {
-        let p = light.position.xyz() / light.position.w;
-        let to_light = p - v;
         let d2 = to_light.length_squared();
         let d = d2.sqrt();
         let denominator = light.constant_attenuation
@@ -303,13 +310,13 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
             1.0 / denominator.max(1.0 / FACTOR_LIMIT),
         )
     } else {
-        (normalize_or_zero(light.position.xyz()), 1.0)
+        (normalize_or_zero(to_light), 1.0)
     };
 
     let (spot, spot_cone_margin) = if light.spot_cutoff == 180.0 {
         (1.0, f32::INFINITY)
     } else {
-        let t = (-vp).dot(normalize_or_zero(light.spot_direction));
+        let t = spot_cosine(to_light, normalize_or_zero(light.spot_direction));
         let margin = t - cos_cutoff(light.spot_cutoff);
         let spot = if margin >= 0.0 {
             t.max(0.0).powf(light.spot_exponent)
@@ -364,6 +371,25 @@ pub fn cos_cutoff(degrees: f32) -> f32 {
     } else {
         f64::from(degrees).to_radians().cos() as f32
     }
+}
+
+/// t = (-VP).ŝ, the cosine of the angle between the light's direction and the point seen
+/// from the light, where `to_light` is P - V (or a directional light's xyz) and `s_hat` the
+/// normalized spot direction; 0 where VP normalizes to zero.
+///
+/// It is computed in f64 from the f32 vectors and rounded once, so it is within half an
+/// ulp of the exact cosine of those vectors. A float32 normalize-then-dot lands up to about
+/// 2 ulp (2.4e-7) from that, on either side: were the reference to take it so, an
+/// implementation as accurate as the reference could differ from it by twice
+/// [`UNIT_VECTOR_ERROR`](crate::verify::UNIT_VECTOR_ERROR), and on the axis of an
+/// exponent-128 spotlight t^128 amplifies every ulp of that. Shared with the prepared
+/// state, whose directional spot factors must be the reference's.
+pub(crate) fn spot_cosine(to_light: Vec3, s_hat: Vec3) -> f32 {
+    if normalize_or_zero(to_light) == Vec3::ZERO {
+        return 0.0;
+    }
+    let d = to_light.as_dvec3();
+    (-d.dot(s_hat.as_dvec3()) / d.length()) as f32
 }
 
 /// `v / |v|`, or the zero vector when |v|² is not a normal, finite f32. Shared with the

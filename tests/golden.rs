@@ -810,6 +810,24 @@ fn spot_cutoff_0_lights_a_point_on_the_axis_of_a_positional_light() {
     check(&state, Vec3::new(1.0, 0.0, -2.0), Vec3::Z, gray(0.0), EXACT);
 }
 
+#[test]
+fn spot_cosine_is_rounded_once() {
+    // Light at the origin pointing along (1, 1, 0): s_hat = (r, r, 0) with r = f32(1/sqrt 2)
+    // = 0.70710677 (0.7071067690849304, below 1/sqrt 2). The point (2, 2, 0) is on the axis:
+    // t = (2r + 2r)/sqrt 8 = r sqrt 2 = 0.99999998 exactly (1 - 2.3e-8), whose nearest f32 is
+    // 1 (the f32 below 1 is 1 - 6e-8). A float32 normalize-then-dot gives VP = -(r, r, 0)
+    // and t = r² + r² = 0.99999994 instead. Exponent 1, so spot = t, and the cone
+    // (cutoff 45) holds the point: t - cos 45 = 1 - 0.70710677 = 0.29289323.
+    let mut state = spot_state(45.0, 1.0);
+    state.lights[0].spot_direction = Vec3::new(1.0, 1.0, 0.0);
+    let v = Vec3::new(2.0, 2.0, 0.0);
+    let [(_, reference), (_, kernel)] = terms_paths(&state, v, Vec3::Z, WHITE);
+    let r = &reference.front.lights[0];
+    assert_eq!(r.spot, 1.0, "reference spot");
+    assert_eq!(r.spot_cone_margin, 1.0 - std::f32::consts::FRAC_1_SQRT_2);
+    close("kernel spot", kernel.front.lights[0].spot, 1.0, TOL);
+}
+
 // ---------------------------------------------------------------------------------------
 // Faces and color control
 // ---------------------------------------------------------------------------------------

@@ -162,6 +162,29 @@ fn spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
     check_terms_of_batch(&state, &[point; 8]).unwrap();
 }
 
+/// A point on the axis of an exponent-128 spotlight whose VP lies near the x axis, so one
+/// product dominates u and |P - V|²: the exact t is 1 + 4e-9. The kernel's t =
+/// u · (1/|P - V|) from fused dot products is 1 - 2⁻²² on the avx512 backend; a float32
+/// normalize-then-dot gives 1 + 2⁻²³, so when the reference took t that way the spot factors
+/// were 0.9999695 against 1.0000153, 4.58e-5 apart, above the rule's 4.05e-5. The
+/// reference now rounds t once from f64 (t = 1, 3.05e-5 from the kernel's factor).
+#[test]
+fn spot_factor_on_an_axis_near_a_coordinate_axis() {
+    use gl_lighting::{Light, LightingState};
+    use glam::{Vec3, Vec4};
+    let mut light = Light::spot(
+        Vec3::ZERO,
+        Vec3::new(9.954_138, -0.188_048_84, -2.146_894_5),
+        128.0,
+        30.0,
+        Vec4::ONE,
+    );
+    light.position = Vec4::new(-31.930_069, -9.137_923, 2.669_197_6, 3.848_273_5);
+    let state = LightingState::with_lights([light]);
+    let point = Point::new(Vec3::new(-6.137_68, -2.415_348_8, 0.227_837_18), Vec3::Z);
+    check_terms_of_batch(&state, &[point; 8]).unwrap();
+}
+
 /// GL_NORMALIZE, shininess 128, one white light, and the normal along ĥ (at length 0.5):
 /// n.ĥ = 1 exactly, and the reference computes 1.0000001 (specular 1.0000153); a kernel
 /// with one Newton step, which normalizes n as well as VP and h, computed 0.99999976
