@@ -27,10 +27,11 @@
 //!   normalized spot direction) the light is inside when t >= cos(cutoff), with cos(90°)
 //!   taken as exactly 0, so a 90° cutoff lights exactly the front half-space. Inside, the
 //!   factor is max(t, 0)^exponent. The cone applies to directional lights too.
-//! - **The spot cosine is rounded once**: t is computed in f64 from the f32 vectors P - V
-//!   (a directional light's xyz) and s_hat and rounded to f32 once, so it is the nearest
-//!   f32 to the exact cosine of those vectors, and t^exponent near the axis carries no
-//!   error of the reference's own into a comparison.
+//! - **The cosines under a power are rounded once**: t = (-s_hat).VP and n.h_hat are
+//!   computed in f64 from the f32 vectors (P - V or a directional light's xyz, s_hat; n and
+//!   h = VP + e) and rounded to f32 once, so each is the nearest f32 to the exact value for
+//!   those vectors, and t^exponent or (n.h_hat)^shininess near 1 carries no error of the
+//!   reference's own into a comparison.
 //! - **Homogeneous light positions**: w != 0 positions are divided by w; w = 0 lights have
 //!   no attenuation (att = 1).
 //! - **Zero vectors normalize to zero**: a vector whose squared length is below
@@ -316,7 +317,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
     let (spot, spot_cone_margin) = if light.spot_cutoff == 180.0 {
         (1.0, f32::INFINITY)
     } else {
-        let t = spot_cosine(to_light, normalize_or_zero(light.spot_direction));
+        let t = dot_unit(-normalize_or_zero(light.spot_direction), to_light);
         let margin = t - cos_cutoff(light.spot_cutoff);
         let spot = if margin >= 0.0 {
             t.max(0.0).powf(light.spot_exponent)
@@ -336,7 +337,7 @@ fn light_terms(state: &LightingState, m: &Material, light: &Light, v: Vec3, n: V
         Vec3::Z
     };
     let h = vp + toward_eye;
-    let n_dot_h = n.dot(normalize_or_zero(h)).max(0.0);
+    let n_dot_h = dot_unit(n, h).max(0.0);
     let specular_coefficient = if specular_gate > 0.0 {
         n_dot_h.powf(m.shininess).min(FACTOR_LIMIT)
     } else {
@@ -373,23 +374,22 @@ pub fn cos_cutoff(degrees: f32) -> f32 {
     }
 }
 
-/// t = (-VP).ŝ, the cosine of the angle between the light's direction and the point seen
-/// from the light, where `to_light` is P - V (or a directional light's xyz) and `s_hat` the
-/// normalized spot direction; 0 where VP normalizes to zero.
+/// v · (u / |u|), computed in f64 from the f32 vectors and rounded once, or 0 where `u`
+/// normalizes to zero ([`normalize_or_zero`]'s rule). The reference takes the two cosines
+/// that a power amplifies this way: the spot cosine t = (-ŝ)·VP and n·ĥ.
 ///
-/// It is computed in f64 from the f32 vectors and rounded once, so it is within half an
-/// ulp of the exact cosine of those vectors. A float32 normalize-then-dot lands up to about
-/// 2 ulp (2.4e-7) from that, on either side: were the reference to take it so, an
-/// implementation as accurate as the reference could differ from it by twice
-/// [`UNIT_VECTOR_ERROR`](crate::verify::UNIT_VECTOR_ERROR), and on the axis of an
-/// exponent-128 spotlight t^128 amplifies every ulp of that. Shared with the prepared
+/// So each is within half an ulp of the exact value for those vectors. A float32
+/// normalize-then-dot lands up to about 2 ulp (2.4e-7 per unit of |v|) from it, on either
+/// side: were the reference to take it so, an implementation as accurate as the reference
+/// could differ from it by twice [`UNIT_VECTOR_ERROR`](crate::verify::UNIT_VECTOR_ERROR),
+/// and near x = 1 a power x^128 amplifies every ulp of that. Shared with the prepared
 /// state, whose directional spot factors must be the reference's.
-pub(crate) fn spot_cosine(to_light: Vec3, s_hat: Vec3) -> f32 {
-    if normalize_or_zero(to_light) == Vec3::ZERO {
+pub(crate) fn dot_unit(v: Vec3, u: Vec3) -> f32 {
+    if normalize_or_zero(u) == Vec3::ZERO {
         return 0.0;
     }
-    let d = to_light.as_dvec3();
-    (-d.dot(s_hat.as_dvec3()) / d.length()) as f32
+    let u = u.as_dvec3();
+    (v.as_dvec3().dot(u) / u.length()) as f32
 }
 
 /// `v / |v|`, or the zero vector when |v|² is not a normal, finite f32. Shared with the

@@ -811,13 +811,14 @@ fn spot_cutoff_0_lights_a_point_on_the_axis_of_a_positional_light() {
 }
 
 #[test]
-fn spot_cosine_is_rounded_once() {
-    // Light at the origin pointing along (1, 1, 0): s_hat = (r, r, 0) with r = f32(1/sqrt 2)
-    // = 0.70710677 (0.7071067690849304, below 1/sqrt 2). The point (2, 2, 0) is on the axis:
-    // t = (2r + 2r)/sqrt 8 = r sqrt 2 = 0.99999998 exactly (1 - 2.3e-8), whose nearest f32 is
-    // 1 (the f32 below 1 is 1 - 6e-8). A float32 normalize-then-dot gives VP = -(r, r, 0)
-    // and t = r² + r² = 0.99999994 instead. Exponent 1, so spot = t, and the cone
-    // (cutoff 45) holds the point: t - cos 45 = 1 - 0.70710677 = 0.29289323.
+fn cosines_under_a_power_are_rounded_once() {
+    // The spot cosine. Light at the origin pointing along (1, 1, 0): s_hat = (r, r, 0) with
+    // r = f32(1/sqrt 2) = 0.70710677 (0.7071067690849304, below 1/sqrt 2). The point
+    // (2, 2, 0) is on the axis: t = (2r + 2r)/sqrt 8 = r sqrt 2 = 0.99999998 exactly
+    // (1 - 2.3e-8), whose nearest f32 is 1 (the f32 below 1 is 1 - 6e-8). A float32
+    // normalize-then-dot gives VP = -(r, r, 0) and t = r² + r² = 0.99999994 instead.
+    // Exponent 1, so spot = t, and the cone (cutoff 45) holds the point:
+    // t - cos 45 = 1 - 0.70710677 = 0.29289323.
     let mut state = spot_state(45.0, 1.0);
     state.lights[0].spot_direction = Vec3::new(1.0, 1.0, 0.0);
     let v = Vec3::new(2.0, 2.0, 0.0);
@@ -826,6 +827,24 @@ fn spot_cosine_is_rounded_once() {
     assert_eq!(r.spot, 1.0, "reference spot");
     assert_eq!(r.spot_cone_margin, 1.0 - std::f32::consts::FRAC_1_SQRT_2);
     close("kernel spot", kernel.front.lights[0].spot, 1.0, TOL);
+
+    // n.h_hat. A directional light along +x and the infinite viewer: VP = (1, 0, 0),
+    // h = VP + z = (1, 0, 1), and n = (3, 0, 4) (GL_NORMALIZE off). n.h_hat = 7/sqrt 2 =
+    // 4.94974747 exactly, whose nearest f32 is 4.9497476 (the spacing there is 4.8e-7). A
+    // float32 normalize-then-dot gives h_hat = (r, 0, r) and 3r + 4r = 4.949747 instead.
+    let state = dark_with([Light::directional(Vec3::X, Vec4::ONE)]);
+    let n = Vec3::new(3.0, 0.0, 4.0);
+    let [(_, reference), (_, kernel)] = terms_paths(&state, Vec3::new(0.0, 0.0, -5.0), n, WHITE);
+    assert_eq!(
+        reference.front.lights[0].n_dot_h, 4.949_747_6,
+        "reference n.h"
+    );
+    close(
+        "kernel n.h",
+        kernel.front.lights[0].n_dot_h,
+        4.949_747_6,
+        TOL,
+    );
 }
 
 // ---------------------------------------------------------------------------------------

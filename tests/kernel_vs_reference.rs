@@ -138,11 +138,11 @@ proptest! {
     }
 }
 
-/// A positional spotlight with exponent 128 and a point on its axis, so t = 1 exactly:
-/// the reference computes t = 1.0000001 (spot 1.0000153 = (1 + 2^-23)^128); a kernel with
-/// one Newton step computed t = 0.99999976 (spot 0.9999695 = (1 - 2^-22)^128). That
-/// difference, 4.58e-5 relative,
-/// would be above the rule's 1e-5 + (1 + 2.4e-7)^128 - 1 = 4.07e-5.
+/// A positional spotlight with exponent 128 and a point on its axis, so t = 1 exactly: a
+/// float32 normalize-then-dot (the reference's form before it rounded t once) computes
+/// t = 1.0000001 (spot 1.0000153 = (1 + 2^-23)^128); a kernel with one Newton step
+/// computed t = 0.99999976 (spot 0.9999695 = (1 - 2^-22)^128). That difference, 4.58e-5
+/// relative, would be above the rule's 1e-5 + (1 + 2.4e-7)^128 - 1 = 4.07e-5.
 #[test]
 fn spot_factor_on_the_axis_of_an_exponent_128_spotlight() {
     use gl_lighting::{Light, LightingState};
@@ -186,10 +186,12 @@ fn spot_factor_on_an_axis_near_a_coordinate_axis() {
 }
 
 /// GL_NORMALIZE, shininess 128, one white light, and the normal along ĥ (at length 0.5):
-/// n.ĥ = 1 exactly, and the reference computes 1.0000001 (specular 1.0000153); a kernel
-/// with one Newton step, which normalizes n as well as VP and h, computed 0.99999976
-/// (0.9999695): 4.58e-5 relative against the rule's 4.07e-5. Without GL_NORMALIZE no such
-/// case was found in 400 000 points at highlight peaks.
+/// n.ĥ = 1 exactly, and a float32 normalize-then-dot (the reference's earlier form)
+/// computes 1.0000001 (specular 1.0000153); a kernel with one Newton step, which
+/// normalizes n as well as VP and h, computed 0.99999976 (0.9999695): 4.58e-5 relative
+/// against the rule's 4.07e-5. With that earlier reference, 400 000 batches at highlight
+/// peaks (`PROPTEST_CASES=400000`) found one more case outside the rule, on the portable
+/// backend; with n.ĥ rounded once from f64 none did, nor at spot axes.
 #[test]
 fn specular_at_a_normalized_highlight_peak_with_shininess_128() {
     use gl_lighting::{Light, LightingState};

@@ -12,7 +12,7 @@
 
 use super::math::Exponent;
 use crate::reference::{
-    FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, normalize_or_zero, saturate_product, spot_cosine,
+    FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, dot_unit, normalize_or_zero, saturate_product,
 };
 use crate::state::{ColorMaterialMode, Light, LightingState, Material};
 use core::mem::MaybeUninit;
@@ -278,7 +278,7 @@ fn prepare_light(l: &Light, faces: &[PreparedFace; 2]) -> PreparedLight {
         let (spot, spot_cone_margin) = match cone {
             None => (1.0, f32::INFINITY),
             Some(c) => {
-                let t = spot_cosine(l.position.xyz(), c.direction);
+                let t = dot_unit(-c.direction, l.position.xyz());
                 let margin = t - c.cos_cutoff;
                 let spot = if margin >= 0.0 {
                     flushed(t.max(0.0).powf(c.exponent_value))

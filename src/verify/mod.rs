@@ -23,10 +23,12 @@
 //!
 //! **1. Rounding of a dot product is relative to its inputs, not its result.** The bases
 //! of the equation's powers and its diffuse factor are dot products with unit vectors
-//! computed in float32: t = -VP·ŝ (the spot base), n·VP, and n·ĥ (the specular base). Two
-//! float32 implementations may compute a unit vector differently by about 2 ulp
+//! computed in float32: t = -VP·ŝ (the spot base), n·VP, and n·ĥ (the specular base). A
+//! float32 implementation may compute a unit vector about 2 ulp from the exact one
 //! ([`UNIT_VECTOR_ERROR`] = 2.4e-7), so such a dot product may differ by
-//! |n|·[`UNIT_VECTOR_ERROR`] *absolutely*. Every term downstream is then checked against
+//! |n|·[`UNIT_VECTOR_ERROR`] *absolutely*. (The reference takes the two bases of powers, t
+//! and n·ĥ, rounded once from f64, so that its own error does not use up that allowance.)
+//! Every term downstream is then checked against
 //! the whole range of values the reference formula takes over that interval of its
 //! bases (the formulas are monotone in each base, so the ends suffice), and the 1e-5 /
 //! 1e-6 rule applies around that range. For a power x^s with x near |n| this is exactly

@@ -21,9 +21,10 @@ pub const ABSOLUTE_TOLERANCE: f32 = 1e-6;
 /// base can be 1 - 2⁻²² where a correctly rounded one is 1 + 2⁻²³, 3.6e-7 apart); the
 /// crate's kernel takes a second step, which removes the bias, and
 /// `tests/kernel_vs_reference.rs` keeps those points as tests. For the same reason the
-/// reference rounds the spot cosine t once from f64: two float32 roundings of t, each within
-/// 2 ulp but on opposite sides of the exact value, were found 3 ulps apart on the axis of an
-/// exponent-128 spotlight.
+/// reference rounds t and n·ĥ once from f64: two float32 values of t, each within 2 ulp but
+/// on opposite sides of the exact value, were found 3 ulps apart on the axis of an
+/// exponent-128 spotlight, so the rule bounds an implementation's own error only when the
+/// reference has next to none.
 pub const UNIT_VECTOR_ERROR: f32 = 2.4e-7;
 
 /// How close the reference's quantity must be to a step (the f_i gate, the spot cone) for
