@@ -21,24 +21,24 @@
 //! derived from float32 rounding rather than tuned, and both applied only where the
 //! reference's own value says the quantity is sensitive:
 //!
-//! **1. Rounding of a dot product is relative to its inputs, not its result.** The bases
-//! of the equation's powers and its diffuse factor are dot products with unit vectors
-//! computed in float32: t = -VP·ŝ (the spot base), n·VP, and n·ĥ (the specular base). A
-//! float32 implementation may compute a unit vector about 2 ulp from the exact one
+//! **1. Rounding of a dot product is relative to its inputs, not its result.** The bases of
+//! the equation's powers and its diffuse factor are dot products with unit vectors computed
+//! in float32: t = -VP·ŝ (the spot base), n·VP, and n·ĥ (the specular base). A float32
+//! implementation may compute a unit vector about 2 ulp from the exact one
 //! ([`UNIT_VECTOR_ERROR`] = 2.4e-7), so such a dot product may differ by
 //! |n|·[`UNIT_VECTOR_ERROR`] *absolutely*. (The reference takes the two bases of powers, t
 //! and n·ĥ, rounded once from f64, so that its own error does not use up that allowance.)
-//! Every term downstream is then checked against
-//! the whole range of values the reference formula takes over that interval of its
-//! bases (the formulas are monotone in each base, so the ends suffice), and the 1e-5 /
-//! 1e-6 rule applies around that range. For a power x^s with x near |n| this is exactly
-//! "x^s may add s·2.4e-7 relative" (float32 rounding of the base amplified by the
-//! exponent): (1 + 2.4e-7)^s - 1 ≈ s·2.4e-7. It covers the spot factor (exponent = spot
-//! exponent), the specular coefficient (exponent = shininess) and everything downstream of
-//! them: the ambient and diffuse terms (scaled by the spot factor), the specular term, and
-//! the final colors. For smaller bases it widens like s·2.4e-7·|n|/x, which is what
-//! rounding does to a dot product near cancellation; for the diffuse term, which is linear
-//! in n·VP, it only matters when att·|d_cm·d_cli|·|n| is large.
+//! Every term downstream is then checked against the whole range of values the reference
+//! formula takes over that interval of its bases (the formulas are monotone in each base,
+//! so the ends suffice), and the 1e-5 / 1e-6 rule applies around that range. For a power
+//! x^s with x near |n| this is exactly "x^s may add s·2.4e-7 relative" (float32 rounding of
+//! the base amplified by the exponent): (1 + 2.4e-7)^s - 1 ≈ s·2.4e-7. It covers the spot
+//! factor (exponent = spot exponent), the specular coefficient (exponent = shininess) and
+//! everything downstream of them: the ambient and diffuse terms (scaled by the spot
+//! factor), the specular term, and the final colors. For smaller bases it widens like
+//! s·2.4e-7·|n|/x, which is what rounding does to a dot product near cancellation; for the
+//! diffuse term, which is linear in n·VP, it only matters when att·|d_cm·d_cli|·|n| is
+//! large.
 //!
 //! This applies to every light, including the values a renderer computes once per state
 //! (the VP, spot factor and halfway vector of a directional light): the rules do not
