@@ -1,7 +1,9 @@
 //! The scalar reference path: the crate's definition of correct.
 //!
 //! A direct, one-point-at-a-time transcription of the OpenGL lighting equation in plain
-//! `f32` with glam, written to be read next to the specification rather than to be fast.
+//! `f32` with glam (except the two bases of powers, t and n·ĥ, which it rounds once from
+//! f64: see the decided behaviour below), written to be read next to the specification
+//! rather than to be fast.
 //! It shares no math with the SIMD kernel, so that testing one against the other proves
 //! something. [`terms`] returns every term of the equation separately ([`Terms`]);
 //! [`shade`] is exactly [`Terms::colors`] of those terms (for finite input).

@@ -234,11 +234,10 @@ impl SoaVertices {
 
     /// The points as a driver input, without per-point colors.
     pub fn points(&self) -> SoaPoints<'_> {
-        SoaPoints {
-            position: self.position.each_ref().map(Vec::as_slice),
-            normal: self.normal.each_ref().map(Vec::as_slice),
-            color: None,
-        }
+        SoaPoints::new(
+            self.position.each_ref().map(Vec::as_slice),
+            self.normal.each_ref().map(Vec::as_slice),
+        )
     }
 }
 

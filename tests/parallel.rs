@@ -285,3 +285,19 @@ fn does_not_wait_for_helpers_that_have_not_started() {
     result.unwrap();
     assert_eq!(bits(&got), bits(&expected));
 }
+
+/// Eight directional lights are estimated at 2.8 + 8 · 0.4 = 6 ns a point, so a task of
+/// `MIN_TASK_NANOS` (20 µs) is ceil(20000 / 6) = 3334 points: below two such tasks
+/// (6668 points) the call stays on the calling thread, from there on it is cut into tasks
+/// of 3334 points (more than `DEFAULT_MAX_POINTS_PER_TASK`, 2048, which only cheaper
+/// points reach).
+#[test]
+fn an_input_of_less_than_two_tasks_stays_on_the_calling_thread() {
+    let lights = (0..8).map(|i| Light::directional(Vec3::new(1.0, i as f32, 1.0), Vec4::ONE));
+    let shader = Shader::new(&LightingState::with_lights(lights)).unwrap();
+    assert_eq!(shader.task_points(4096), 4096);
+    assert_eq!(shader.task_points(6667), 6667);
+    assert_eq!(shader.task_points(6668), 3334);
+    assert_eq!(shader.task_points(65536), 3334);
+    assert_eq!(shader.task_points(1 << 20), 3334);
+}

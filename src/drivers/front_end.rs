@@ -50,11 +50,7 @@ impl Shader {
         normal: [&[f32]; 3],
         out: &mut SoaColorsMut<'_>,
     ) -> Result<(), ShadeError> {
-        let points = SoaPoints {
-            position,
-            normal,
-            color: None,
-        };
+        let points = SoaPoints::new(position, normal);
         self.shade_object_targets(
             transform,
             Source::Soa(points),
@@ -72,11 +68,7 @@ impl Shader {
         normal: &[V],
         out: &mut [Vec4],
     ) -> Result<(), ShadeError> {
-        let points = AosPoints {
-            position,
-            normal,
-            color: None,
-        };
+        let points = AosPoints::new(position, normal);
         self.shade_object_targets(
             transform,
             points.source(),

@@ -156,11 +156,7 @@ impl Shader {
         normal: [&[f32]; 3],
         out: &mut SoaColorsMut<'_>,
     ) -> Result<(), ShadeError> {
-        let points = SoaPoints {
-            position,
-            normal,
-            color: None,
-        };
+        let points = SoaPoints::new(position, normal);
         self.shade_targets(
             Source::Soa(points),
             &mut [(ColorOutput::Color, Target::Soa(out.reborrow()))],
@@ -176,11 +172,7 @@ impl Shader {
         normal: &[V],
         out: &mut [Vec4],
     ) -> Result<(), ShadeError> {
-        let points = AosPoints {
-            position,
-            normal,
-            color: None,
-        };
+        let points = AosPoints::new(position, normal);
         self.shade_targets(
             points.source(),
             &mut [(ColorOutput::Color, Target::Vec4(out))],

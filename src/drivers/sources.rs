@@ -140,7 +140,26 @@ pub struct SoaPoints<'a> {
     pub color: Option<[&'a [f32]; 4]>,
 }
 
-impl SoaPoints<'_> {
+impl<'a> SoaPoints<'a> {
+    /// Positions and normals, lit as white (no per-point colors).
+    #[must_use]
+    pub const fn new(position: [&'a [f32]; 3], normal: [&'a [f32]; 3]) -> Self {
+        Self {
+            position,
+            normal,
+            color: None,
+        }
+    }
+
+    /// The same points with per-point colors (r, g, b, a slices) for `GL_COLOR_MATERIAL`.
+    #[must_use]
+    pub const fn with_color(self, color: [&'a [f32]; 4]) -> Self {
+        Self {
+            color: Some(color),
+            ..self
+        }
+    }
+
     /// The number of points, or an error naming the first slice whose length disagrees.
     pub fn len(&self) -> Result<usize, ShadeError> {
         let n = self.position[0].len();
@@ -218,7 +237,7 @@ impl AosVector for Vec3A {
 /// let shader = Shader::new(&LightingState::default())?;
 /// let (position, normal) = (vec![Vec3A::new(0.0, 0.0, -2.0)], vec![Vec3A::Z]);
 /// let mut colors = vec![Vec4::ZERO];
-/// shader.shade(&AosPoints { position: &position, normal: &normal, color: None }, &mut colors)?;
+/// shader.shade(&AosPoints::new(&position, &normal), &mut colors)?;
 ///
 /// // The same point as `Vec3` gets the same bits.
 /// let mut from_vec3 = vec![Vec4::ZERO];
@@ -236,7 +255,26 @@ pub struct AosPoints<'a, V: AosVector = Vec3> {
     pub color: Option<&'a [Vec4]>,
 }
 
-impl<V: AosVector> AosPoints<'_, V> {
+impl<'a, V: AosVector> AosPoints<'a, V> {
+    /// Positions and normals, lit as white (no per-point colors).
+    #[must_use]
+    pub const fn new(position: &'a [V], normal: &'a [V]) -> Self {
+        Self {
+            position,
+            normal,
+            color: None,
+        }
+    }
+
+    /// The same points with per-point colors for `GL_COLOR_MATERIAL`.
+    #[must_use]
+    pub const fn with_color(self, color: &'a [Vec4]) -> Self {
+        Self {
+            color: Some(color),
+            ..self
+        }
+    }
+
     /// The number of points, or an error naming the first slice whose length disagrees.
     pub fn len(&self) -> Result<usize, ShadeError> {
         let n = self.position.len();
@@ -527,11 +565,7 @@ impl PointColumns {
     /// The columns as driver input, colors included.
     #[must_use]
     pub fn points(&self) -> AosPoints<'_> {
-        AosPoints {
-            position: &self.position,
-            normal: &self.normal,
-            color: Some(&self.color),
-        }
+        AosPoints::new(&self.position, &self.normal).with_color(&self.color)
     }
 }
 

@@ -399,7 +399,8 @@ impl Output for [(ColorOutput, Target<'_>)] {
 /// let mut outputs = Outputs::new()
 ///     .with(ColorOutput::Color, &mut colors)
 ///     .with(ColorOutput::Primary, &mut rgba8);
-/// let points = AosPoints { position: &[Vec3::new(0.0, 0.0, -1.0)], normal: &[Vec3::Z], color: None };
+/// let (position, normal) = ([Vec3::new(0.0, 0.0, -1.0)], [Vec3::Z]);
+/// let points = AosPoints::new(&position, &normal);
 /// shader.shade(&points, &mut outputs)?;
 /// # Ok::<(), gl_lighting::Error>(())
 /// ```
