@@ -152,6 +152,17 @@ impl<'a> SoaPoints<'a> {
     }
 
     /// The same points with per-point colors (r, g, b, a slices) for `GL_COLOR_MATERIAL`.
+    ///
+    /// ```
+    /// use gl_lighting::SoaPoints;
+    ///
+    /// let (zero, one) = ([0.0f32; 4], [1.0f32; 4]);
+    /// let points = SoaPoints::new([&zero, &zero, &zero], [&zero, &zero, &one])
+    ///     .with_color([&one, &zero, &zero, &one]);
+    /// assert_eq!(points.len()?, 4);
+    /// assert_eq!(points.color, Some([&one[..], &zero[..], &zero[..], &one[..]]));
+    /// # Ok::<(), gl_lighting::ShadeError>(())
+    /// ```
     #[must_use]
     pub const fn with_color(self, color: [&'a [f32]; 4]) -> Self {
         Self {
