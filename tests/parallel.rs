@@ -289,8 +289,8 @@ fn does_not_wait_for_helpers_that_have_not_started() {
 /// Eight directional lights are estimated at 2.8 + 8 · 0.4 = 6 ns a point, so a task of
 /// `MIN_TASK_NANOS` (20 µs) is ceil(20000 / 6) = 3334 points: below two such tasks
 /// (6668 points) the call stays on the calling thread, from there on it is cut into tasks
-/// of 3334 points (more than `DEFAULT_MAX_POINTS_PER_TASK`, 2048, which only cheaper
-/// points reach).
+/// of 3334 points (`DEFAULT_MAX_POINTS_PER_TASK`, 2048, bounds only the tasks of points
+/// estimated above 20000 / 2048 = 9.8 ns).
 #[test]
 fn an_input_of_less_than_two_tasks_stays_on_the_calling_thread() {
     let lights = (0..8).map(|i| Light::directional(Vec3::new(1.0, i as f32, 1.0), Vec4::ONE));
