@@ -74,14 +74,14 @@ impl Shader {
     /// [`MIN_TASK_NANOS`] of estimated work, and no larger than
     /// [`DEFAULT_MAX_POINTS_PER_TASK`] where there are enough points for that. An input of
     /// less than two such tasks runs on the calling thread (the result is `n`): waking a
-    /// helper costs the caller a system call, which only work for two pays back.
+    /// helper costs the caller a system call, which only two tasks' work pays back.
     #[must_use]
     pub fn task_points(&self, n: usize) -> usize {
         let per_point = self.prepared.estimated_ns_per_point();
         let smallest = (MIN_TASK_NANOS / per_point).ceil() as usize;
         // Measured on 4096 points of eight directional lights (about 1.2 tasks' worth): cut
         // into a task and a short rest, `shade_par` took 1.06-1.16 times as long as `shade`
-        // in three sittings and 0.88 in two, as the other core was busy or idle.
+        // in three runs and 0.88 in two, as the other core was busy or idle.
         if n < 2 * smallest {
             return n;
         }
