@@ -387,7 +387,7 @@ pub fn cos_cutoff(degrees: f32) -> f32 {
 /// and near x = 1 a power x^128 amplifies every ulp of that. Shared with the prepared
 /// state, whose directional spot factors must be the reference's.
 pub(crate) fn dot_unit(v: Vec3, u: Vec3) -> f32 {
-    if normalize_or_zero(u) == Vec3::ZERO {
+    if !normalizes(u.length_squared()) {
         return 0.0;
     }
     let u = u.as_dvec3();
@@ -399,9 +399,15 @@ pub(crate) fn dot_unit(v: Vec3, u: Vec3) -> f32 {
 /// as the reference does.
 pub(crate) fn normalize_or_zero(v: Vec3) -> Vec3 {
     let len2 = v.length_squared();
-    if (f32::MIN_POSITIVE..=f32::MAX).contains(&len2) {
+    if normalizes(len2) {
         v / len2.sqrt()
     } else {
         Vec3::ZERO
     }
+}
+
+/// Whether a vector of squared length `len2` has a direction: `len2` is a normal, finite
+/// f32 ([`normalize_or_zero`]'s rule, which the `verify` ranges follow too).
+pub(crate) fn normalizes(len2: f32) -> bool {
+    (f32::MIN_POSITIVE..=f32::MAX).contains(&len2)
 }

@@ -4,7 +4,7 @@
 //! range.
 
 use super::rules::*;
-use crate::reference::{self, FACTOR_LIMIT, FLUSH_LIMIT, LightTerms, saturate_product};
+use crate::reference::{self, FACTOR_LIMIT, FLUSH_LIMIT, LightTerms, normalizes, saturate_product};
 use crate::state::{Face, Light, LightingState, Material};
 use glam::{Vec3, Vec4, Vec4Swizzles};
 
@@ -190,8 +190,7 @@ impl PointContext {
     pub(super) fn new(state: &LightingState, point: &Point) -> Self {
         let n = point.normal;
         let normal_length = if state.normalize {
-            let len2 = n.length_squared();
-            if (f32::MIN_POSITIVE..=f32::MAX).contains(&len2) {
+            if normalizes(n.length_squared()) {
                 1.0
             } else {
                 0.0
