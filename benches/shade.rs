@@ -228,7 +228,8 @@ fn data(c: &mut Criterion) {
 
 /// `prepare/{scenario}`: `Shader::new` (validation and preparation); `small/{scenario}/{n}`
 /// for n = 4, 16, 64: a fresh `Shader` and one draw of n points, as a GL emulation layer
-/// does when the state changes between small draws.
+/// does when the state changes between small draws; `draw/{scenario}/{n}`: the draw alone,
+/// on a shader made beforehand (a driver call's fixed cost shows here).
 fn prepare(c: &mut Criterion) {
     let file = ScenarioFile::benchmark();
     let vertices = file.generator.vertices(64);
@@ -253,6 +254,18 @@ fn prepare(c: &mut Criterion) {
                     let shader = Shader::new(black_box(&scenario.state)).expect("valid");
                     shader.shade(&vertices[..n], &mut out[..n])
                 })
+            });
+        }
+        group.finish();
+    }
+    for scenario in &file.scenarios {
+        let shader = Shader::new(&scenario.state).expect("valid");
+        let mut group = c.benchmark_group(format!("draw/{}", scenario.name));
+        configure(&mut group, 0);
+        for n in [4, 16, 64] {
+            group.throughput(Throughput::Elements(n as u64));
+            group.bench_function(n.to_string(), |b| {
+                b.iter(|| shader.shade(black_box(&vertices[..n]), &mut out[..n]))
             });
         }
         group.finish();

@@ -126,7 +126,8 @@ impl Shader {
             .clamp(1, n.max(1))
             .next_multiple_of(LANES);
         for chunk in targets.chunks_mut(MAX_SINKS) {
-            let sinks = Sinks::new(chunk);
+            let mut sinks = Sinks::new();
+            sinks.push(chunk);
             if sinks.has_custom() {
                 // A user's target is only ever used from the calling thread.
                 self.shade_range(&input, &sinks, n, usize::MAX);

@@ -813,3 +813,79 @@ fn vecs_are_outputs() {
     );
     assert_eq!(short, vec![[0; 4]; 10], "nothing is written on an error");
 }
+
+/// More targets than one pass stores (a pass holds sixteen): every target still receives
+/// its output, bitwise equal to shading that output alone, whether it falls in the first
+/// pass or a later one, and with `shade_par_targets` as well.
+#[test]
+fn more_targets_than_one_pass_holds() {
+    let mut runner = TestRunner::deterministic();
+    let mut state = generate(&mut runner, strategies::lighting_state(&Config::default()));
+    state.light_model.two_side = true;
+    state.light_model.color_control = gl_lighting::ColorControl::SeparateSpecularColor;
+    let shader = Shader::new(&state).expect("valid");
+    let points = generate(
+        &mut runner,
+        strategies::points(&state, &Config::default(), 21),
+    );
+    let vertices: Vec<Vertex> = points
+        .iter()
+        .map(|p| Vertex {
+            position: p.position.to_array(),
+            normal: p.normal.to_array(),
+        })
+        .collect();
+    let alone = |which: ColorOutput| {
+        let mut out = vec![Vec4::splat(-1.0); vertices.len()];
+        shader
+            .shade_targets(
+                gl_lighting::Source::Vertices(&vertices),
+                &mut [(which, Target::Vec4(&mut out))],
+            )
+            .expect("equal lengths");
+        out
+    };
+    let expected: Vec<Vec<Vec4>> = ColorOutput::ALL.iter().map(|&w| alone(w)).collect();
+    // Every output differs from the others somewhere, so a target given the wrong one fails.
+    for (i, a) in expected.iter().enumerate() {
+        for b in &expected[i + 1..] {
+            assert_ne!(bits(a), bits(b), "outputs {i} and a later one agree");
+        }
+    }
+    let count = 2 * ColorOutput::ALL.len() + 9;
+    let which = |k: usize| ColorOutput::ALL[(k * 5) % ColorOutput::ALL.len()];
+    for parallel in [false, true] {
+        let mut outs = vec![vec![Vec4::splat(-1.0); vertices.len()]; count];
+        let mut targets: Vec<(ColorOutput, Target<'_>)> = outs
+            .iter_mut()
+            .enumerate()
+            .map(|(k, out)| (which(k), Target::Vec4(out)))
+            .collect();
+        let source = gl_lighting::Source::Vertices(&vertices);
+        if parallel {
+            #[cfg(feature = "rayon")]
+            shader
+                .shade_par_targets(source, &mut targets, Some(8))
+                .expect("equal lengths");
+            #[cfg(not(feature = "rayon"))]
+            continue;
+        } else {
+            shader
+                .shade_targets(source, &mut targets)
+                .expect("equal lengths");
+        }
+        drop(targets);
+        for (k, out) in outs.iter().enumerate() {
+            let w = which(k);
+            let index = ColorOutput::ALL
+                .iter()
+                .position(|&a| a == w)
+                .expect("listed");
+            assert_eq!(
+                bits(out),
+                bits(&expected[index]),
+                "target {k} ({w:?}), parallel {parallel}"
+            );
+        }
+    }
+}

@@ -20,6 +20,7 @@ use crate::kernel::prepared::Prepared;
 use crate::kernel::{Emit, GroupColors, Points, V3, normalize_or_zero, splat3};
 use crate::shader::Shader;
 use crate::transform::{Transform, VertexOutputs, nan_outside};
+use core::mem::MaybeUninit;
 use core::ptr;
 use glam::{Vec3, Vec4};
 
@@ -402,8 +403,12 @@ unsafe fn store<L: Lanes>(sink: Sink<'_>, start: usize, count: usize, c: [L; 4])
 }
 
 /// The sinks of up to [`MAX_SINKS`] targets, each with its output.
+///
+/// The slots past `len` are left uninitialized, and a pass's sinks are written where they
+/// stay: filling all sixteen slots and moving the filled array into place, as an earlier
+/// form did, took a quarter of a 16-point draw of one light (docs/performance.md).
 pub(crate) struct Sinks<'t> {
-    list: [(ColorOutput, Sink<'t>); MAX_SINKS],
+    list: [MaybeUninit<(ColorOutput, Sink<'t>)>; MAX_SINKS],
     len: usize,
 }
 
@@ -415,24 +420,38 @@ unsafe impl Sync for Sinks<'_> {}
 unsafe impl Send for Sinks<'_> {}
 
 impl<'t> Sinks<'t> {
-    /// Sinks of `targets` (at most [`MAX_SINKS`]); valid while they stay borrowed.
-    pub(crate) fn new(targets: &mut [(ColorOutput, Target<'t>)]) -> Self {
+    /// No sinks yet.
+    pub(crate) fn new() -> Self {
+        Self {
+            list: [const { MaybeUninit::uninit() }; MAX_SINKS],
+            len: 0,
+        }
+    }
+
+    /// Adds sinks of `targets` (at most [`MAX_SINKS`] in all), valid while the targets
+    /// stay borrowed.
+    pub(crate) fn push(&mut self, targets: &mut [(ColorOutput, Target<'t>)]) {
         assert!(
-            targets.len() <= MAX_SINKS,
+            self.len + targets.len() <= MAX_SINKS,
             "at most MAX_SINKS targets per pass"
         );
-        let mut list = [(ColorOutput::Color, Sink::Planar([ptr::null_mut(); 4])); MAX_SINKS];
-        for (slot, (which, target)) in list.iter_mut().zip(targets.iter_mut()) {
-            *slot = (*which, Sink::new(target));
-        }
-        Self {
-            list,
-            len: targets.len(),
+        for (which, target) in targets {
+            self.list[self.len].write((*which, Sink::new(target)));
+            self.len += 1;
         }
     }
 
     fn as_slice(&self) -> &[(ColorOutput, Sink<'t>)] {
-        &self.list[..self.len]
+        let initialized = &self.list[..self.len];
+        // SAFETY: the fields are private to this module, where only `push` writes them, and
+        // it initializes slot `len` before counting it; `MaybeUninit<T>` has `T`'s layout,
+        // so initialized slots may be read as `[T]`.
+        unsafe { core::slice::from_raw_parts(initialized.as_ptr().cast(), initialized.len()) }
+    }
+
+    /// True when there is no target.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.len == 0
     }
 
     /// True when one of them is a user's target, which only the calling thread may use.
@@ -754,13 +773,14 @@ impl Shader {
             let take = rest.len().min(MAX_SINKS);
             let (chunk, tail) = core::mem::take(&mut rest).split_at_mut(take);
             rest = tail;
-            let sinks = Sinks::new(chunk);
+            let mut sinks = Sinks::new();
+            sinks.push(chunk);
             let front_end = if first {
                 front_end.as_ref()
             } else {
                 later.as_ref()
             };
-            if sinks.len > 0 || front_end.is_some_and(FrontEnd::has_outputs) {
+            if !sinks.is_empty() || front_end.is_some_and(FrontEnd::has_outputs) {
                 self.run(Pass {
                     prepared: &self.prepared,
                     input: &input,
