@@ -406,7 +406,8 @@ unsafe fn store<L: Lanes>(sink: Sink<'_>, start: usize, count: usize, c: [L; 4])
 ///
 /// The slots past `len` are left uninitialized, and a pass's sinks are written where they
 /// stay: filling all sixteen slots and moving the filled array into place, as an earlier
-/// form did, took a quarter of a 16-point draw of one light (docs/performance.md).
+/// form did, took 27% to 39% of the time of a 16-point draw of one light (measured in
+/// docs/performance.md).
 pub(crate) struct Sinks<'t> {
     list: [MaybeUninit<(ColorOutput, Sink<'t>)>; MAX_SINKS],
     len: usize,
