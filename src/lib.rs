@@ -138,6 +138,7 @@
 mod data;
 pub mod drivers;
 mod error;
+mod inline_list;
 mod kernel;
 #[cfg(feature = "rayon")]
 pub mod parallel;

@@ -14,13 +14,13 @@ use super::ShadeError;
 use super::sources::{PointSource, Source, Stream};
 use super::targets::{ColorFormat, ColorTarget, Target};
 use crate::data::{ColorOutput, ColorX8, LANES, Point, PointBatch, Vertex};
+use crate::inline_list::InlineList;
 use crate::kernel::backend::{LaneTask, MAX_GROUP_BATCHES};
 use crate::kernel::lanes::Lanes;
 use crate::kernel::prepared::Prepared;
 use crate::kernel::{Emit, GroupColors, Points, V3, normalize_or_zero, splat3};
 use crate::shader::Shader;
 use crate::transform::{Transform, VertexOutputs, nan_outside};
-use core::mem::MaybeUninit;
 use core::ptr;
 use glam::{Vec3, Vec4};
 
@@ -408,10 +408,7 @@ unsafe fn store<L: Lanes>(sink: Sink<'_>, start: usize, count: usize, c: [L; 4])
 /// stay: filling all sixteen slots and moving the filled array into place, as an earlier
 /// form did, took 27% to 39% of the time of a 16-point draw of one light (measured in
 /// docs/performance.md).
-pub(crate) struct Sinks<'t> {
-    list: [MaybeUninit<(ColorOutput, Sink<'t>)>; MAX_SINKS],
-    len: usize,
-}
+pub(crate) struct Sinks<'t>(InlineList<(ColorOutput, Sink<'t>), MAX_SINKS>);
 
 // SAFETY: the sinks point at outputs exclusively borrowed for the driver call; the
 // parallel driver hands each thread a disjoint range of rows, and never shares a user's
@@ -423,36 +420,28 @@ unsafe impl Send for Sinks<'_> {}
 impl<'t> Sinks<'t> {
     /// No sinks yet.
     pub(crate) fn new() -> Self {
-        Self {
-            list: [const { MaybeUninit::uninit() }; MAX_SINKS],
-            len: 0,
-        }
+        Self(InlineList::new())
     }
 
     /// Adds sinks of `targets` (at most [`MAX_SINKS`] in all), valid while the targets
     /// stay borrowed.
+    #[inline(always)]
     pub(crate) fn push(&mut self, targets: &mut [(ColorOutput, Target<'t>)]) {
         assert!(
-            self.len + targets.len() <= MAX_SINKS,
+            self.0.len() + targets.len() <= MAX_SINKS,
             "at most MAX_SINKS targets per pass"
         );
-        for (which, target) in targets {
-            self.list[self.len].write((*which, Sink::new(target)));
-            self.len += 1;
-        }
+        self.0
+            .extend_map(targets, |(which, target)| (*which, Sink::new(target)));
     }
 
     fn as_slice(&self) -> &[(ColorOutput, Sink<'t>)] {
-        let initialized = &self.list[..self.len];
-        // SAFETY: the fields are private to this module, where only `push` writes them, and
-        // it initializes slot `len` before counting it; `MaybeUninit<T>` has `T`'s layout,
-        // so initialized slots may be read as `[T]`.
-        unsafe { core::slice::from_raw_parts(initialized.as_ptr().cast(), initialized.len()) }
+        self.0.as_slice()
     }
 
     /// True when there is no target.
     pub(crate) fn is_empty(&self) -> bool {
-        self.len == 0
+        self.0.is_empty()
     }
 
     /// True when one of them is a user's target, which only the calling thread may use.

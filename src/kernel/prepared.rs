@@ -11,11 +11,11 @@
 //! below `FLUSH_LIMIT` are flushed here as the kernel flushes the per-point ones.
 
 use super::math::Exponent;
+use crate::inline_list::InlineList;
 use crate::reference::{
     FACTOR_LIMIT, FLUSH_LIMIT, cos_cutoff, dot_unit, normalize_or_zero, saturate_product,
 };
 use crate::state::{ColorMaterialMode, Light, LightingState, Material};
-use core::mem::MaybeUninit;
 use glam::{Vec3, Vec4Swizzles};
 
 /// A lighting state prepared for the kernel (the state must be valid).
@@ -44,28 +44,17 @@ const INLINE_LIGHTS: usize = 8;
 /// them inline, so that preparing such a state allocates nothing for them (an allocation
 /// of eight prepared lights, 1.4 KB, is too large for the allocator's fast path); more in
 /// a `Vec`.
-#[derive(Clone)]
-pub(crate) struct PreparedLights(LightStorage);
-
-/// The storage of [`PreparedLights`], private to this module so that only
-/// [`PreparedLights::new`] can make an `Inline` one: the slice read in `deref` is sound
-/// because of what `new` wrote.
 ///
-/// The inline slots past `len` are left uninitialized: filling them with a placeholder
+/// The inline slots past the count are left uninitialized: filling them with a placeholder
 /// light, as an earlier form did, cost a 168-byte copy per slot on every preparation
-/// (callgrind: 11 `memcpy` calls per `Shader::new` for one light). `PreparedLight` is
-/// `Copy`, so cloning the array, uninitialized slots included, is a plain byte copy.
-#[derive(Clone)]
+/// (callgrind: 11 `memcpy` calls per `Shader::new` for one light).
+#[derive(Clone, Debug)]
 #[expect(
     clippy::large_enum_variant,
     reason = "the inline variant is the point: no allocation for up to eight lights"
 )]
-enum LightStorage {
-    Inline {
-        /// How many of `lights` are initialized (at most [`INLINE_LIGHTS`]).
-        len: usize,
-        lights: [MaybeUninit<PreparedLight>; INLINE_LIGHTS],
-    },
+pub(crate) enum PreparedLights {
+    Inline(InlineList<PreparedLight, INLINE_LIGHTS>),
     Heap(Vec<PreparedLight>),
 }
 
@@ -74,16 +63,11 @@ impl PreparedLights {
     #[inline(always)]
     fn new(lights: &[Light], prepare: impl Fn(&Light) -> PreparedLight) -> Self {
         if lights.len() > INLINE_LIGHTS {
-            return Self(LightStorage::Heap(lights.iter().map(prepare).collect()));
+            return Self::Heap(lights.iter().map(prepare).collect());
         }
-        let mut slots = [const { MaybeUninit::uninit() }; INLINE_LIGHTS];
-        for (slot, l) in slots.iter_mut().zip(lights) {
-            slot.write(prepare(l));
-        }
-        Self(LightStorage::Inline {
-            len: lights.len(),
-            lights: slots,
-        })
+        let mut inline = InlineList::new();
+        inline.extend_map(lights, prepare);
+        Self::Inline(inline)
     }
 }
 
@@ -91,25 +75,10 @@ impl core::ops::Deref for PreparedLights {
     type Target = [PreparedLight];
 
     fn deref(&self) -> &[PreparedLight] {
-        match &self.0 {
-            LightStorage::Inline { len, lights } => {
-                let initialized = &lights[..*len];
-                // SAFETY: `PreparedLights::new`, the only code that makes an `Inline`
-                // storage (its type is private to this module), wrote the first `len`
-                // slots, and nothing can write them afterwards; `MaybeUninit<T>` has `T`'s
-                // layout, so initialized `[MaybeUninit<T>]` may be read as `[T]`.
-                unsafe {
-                    core::slice::from_raw_parts(initialized.as_ptr().cast(), initialized.len())
-                }
-            }
-            LightStorage::Heap(lights) => lights,
+        match self {
+            Self::Inline(lights) => lights,
+            Self::Heap(lights) => lights,
         }
-    }
-}
-
-impl core::fmt::Debug for PreparedLights {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.debug_list().entries(self.iter()).finish()
     }
 }
 
