@@ -59,6 +59,12 @@ impl<T: Copy, const N: usize> InlineList<T, N> {
         );
     }
 
+    /// Empties the list.
+    #[inline(always)]
+    pub(crate) fn clear(&mut self) {
+        self.len = 0;
+    }
+
     /// The values added so far, in order.
     #[inline(always)]
     pub(crate) fn as_slice(&self) -> &[T] {

@@ -43,11 +43,13 @@ impl Shader {
     /// [`Backend::selected`] (`GL_LIGHTING_BACKEND`, else the fastest this CPU has).
     pub fn new(state: &LightingState) -> Result<Self, StateError> {
         state.validate()?;
-        Ok(Self {
+        let mut shader = Self {
             state: state.clone(),
-            prepared: Prepared::new(state),
+            prepared: Prepared::without_lights(state),
             backend: SupportedBackend::selected(),
-        })
+        };
+        shader.prepared.prepare_lights(state);
+        Ok(shader)
     }
 
     /// A copy of this shader on `backend`; an error when this CPU cannot run it.

@@ -59,15 +59,26 @@ pub(crate) enum PreparedLights {
 }
 
 impl PreparedLights {
-    /// The prepared form of each of `lights`, in order.
+    /// No lights.
     #[inline(always)]
-    fn new(lights: &[Light], prepare: impl Fn(&Light) -> PreparedLight) -> Self {
+    fn new() -> Self {
+        Self::Inline(InlineList::new())
+    }
+
+    /// Sets these to the prepared form of each of `lights`, in order, written in place.
+    #[inline(always)]
+    fn set(&mut self, lights: &[Light], prepare: impl Fn(&Light) -> PreparedLight) {
         if lights.len() > INLINE_LIGHTS {
-            return Self::Heap(lights.iter().map(prepare).collect());
+            *self = Self::Heap(lights.iter().map(prepare).collect());
+            return;
         }
-        let mut inline = InlineList::new();
-        inline.extend_map(lights, prepare);
-        Self::Inline(inline)
+        if !matches!(self, Self::Inline(_)) {
+            *self = Self::Inline(InlineList::new());
+        }
+        if let Self::Inline(inline) = self {
+            inline.clear();
+            inline.extend_map(lights, prepare);
+        }
     }
 }
 
@@ -168,9 +179,14 @@ impl Prepared {
         2.8 + lights * faces
     }
 
-    /// Prepares `state`, which [`LightingState::validate`] accepted.
+    /// Prepares all of `state` but its lights, which [`Prepared::prepare_lights`] adds; the
+    /// state must be one that [`LightingState::validate`] accepted.
+    ///
+    /// Two steps, so that the lights are written where the caller keeps them: built here
+    /// and moved, as an earlier form did, they took two more copies (1.6 KB) per
+    /// `Shader::new`.
     #[inline(always)]
-    pub(crate) fn new(state: &LightingState) -> Self {
+    pub(crate) fn without_lights(state: &LightingState) -> Self {
         let two_side = state.light_model.two_side;
         let scene_ambient = state.light_model.ambient.xyz();
         let face = |index: usize| {
@@ -208,10 +224,9 @@ impl Prepared {
         };
         let front = face(0);
         let faces = [front.clone(), if two_side { face(1) } else { front }];
-        let lights = PreparedLights::new(&state.lights, |l| prepare_light(l, &faces));
         Self {
             color_material: state.color_material.is_some(),
-            lights,
+            lights: PreparedLights::new(),
             faces,
             two_sided: two_side,
             local_viewer: state.light_model.local_viewer,
@@ -221,6 +236,14 @@ impl Prepared {
             reads_position: state.light_model.local_viewer
                 || state.lights.iter().any(|l| !l.is_directional()),
         }
+    }
+
+    /// Prepares the lights of `state` (the state [`Prepared::without_lights`] prepared),
+    /// replacing any there were.
+    #[inline(always)]
+    pub(crate) fn prepare_lights(&mut self, state: &LightingState) {
+        let faces = &self.faces;
+        self.lights.set(&state.lights, |l| prepare_light(l, faces));
     }
 }
 
@@ -336,7 +359,9 @@ mod tests {
             let state = LightingState::with_lights(
                 (0..count).map(|i| Light::point(Vec3::new(i as f32, 1.0, 2.0), Vec4::ONE)),
             );
-            let prepared = Prepared::new(&state);
+            let mut prepared = Prepared::without_lights(&state);
+            assert!(prepared.lights.is_empty());
+            prepared.prepare_lights(&state);
             assert_eq!(prepared.lights.len(), count);
             for (i, light) in prepared.lights.iter().enumerate() {
                 match light.geometry {
