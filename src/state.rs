@@ -414,7 +414,7 @@ impl LightingState {
             z.cmpeq(Vec4::ZERO).all() & (0.0..=128.0).contains(&m.shininess)
         };
         // The light's scalars in two vectors, so that their range tests are vector compares:
-        // the compiled loop takes 72 instructions per light, against 97 with each scalar
+        // the compiled loop takes 74 instructions per light, against 92 with each scalar
         // tested on its own.
         let light = |l: &Light| {
             let d = l.spot_direction;
