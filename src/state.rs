@@ -423,18 +423,18 @@ impl LightingState {
                 + zero(l.specular)
                 + zero(l.position)
                 + zero(d.extend(l.spot_cutoff));
-            let k = Vec4::new(
+            let exponent_and_k = Vec4::new(
                 l.spot_exponent,
                 l.constant_attenuation,
                 l.linear_attenuation,
                 l.quadratic_attenuation,
             );
-            let k_ok =
-                k.cmpge(Vec4::ZERO) & k.cmple(Vec4::new(128.0, f32::MAX, f32::MAX, f32::MAX));
+            let in_range = exponent_and_k.cmpge(Vec4::ZERO)
+                & exponent_and_k.cmple(Vec4::new(128.0, f32::MAX, f32::MAX, f32::MAX));
             // The three attenuation factors, not the exponent.
-            let k_nonzero = k.cmpne(Vec4::ZERO).bitmask() & 0b1110 != 0;
+            let k_nonzero = exponent_and_k.cmpne(Vec4::ZERO).bitmask() & 0b1110 != 0;
             z.cmpeq(Vec4::ZERO).all()
-                & k_ok.all()
+                & in_range.all()
                 & ((0.0..=90.0).contains(&l.spot_cutoff) | (l.spot_cutoff == 180.0))
                 & (l.is_directional() | k_nonzero)
                 & (!l.is_spot() | (d != Vec3::ZERO))

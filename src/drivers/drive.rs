@@ -404,10 +404,10 @@ unsafe fn store<L: Lanes>(sink: Sink<'_>, start: usize, count: usize, c: [L; 4])
 
 /// The sinks of up to [`MAX_SINKS`] targets, each with its output.
 ///
-/// The slots past `len` are left uninitialized, and a pass's sinks are written where they
-/// stay: filling all sixteen slots and moving the filled array into place, as an earlier
-/// form did, took 27% to 39% of the time of a 16-point draw of one light (measured in
-/// docs/performance.md).
+/// Held in an [`InlineList`], so the unused slots stay uninitialized and a pass's sinks are
+/// written where they stay: filling all sixteen slots and moving the filled array into
+/// place, as an earlier form did, took 27% to 39% of the time of a 16-point draw of one
+/// light (measured in docs/performance.md).
 pub(crate) struct Sinks<'t>(InlineList<(ColorOutput, Sink<'t>), MAX_SINKS>);
 
 // SAFETY: the sinks point at outputs exclusively borrowed for the driver call; the

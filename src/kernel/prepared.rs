@@ -65,19 +65,16 @@ impl PreparedLights {
         Self::Inline(InlineList::new())
     }
 
-    /// Sets these to the prepared form of each of `lights`, in order, written in place.
+    /// Sets these to the prepared form of each of `lights`, in order: written in place when
+    /// they fit inline, else collected into a `Vec`.
     #[inline(always)]
     fn set(&mut self, lights: &[Light], prepare: impl Fn(&Light) -> PreparedLight) {
-        if lights.len() > INLINE_LIGHTS {
-            *self = Self::Heap(lights.iter().map(prepare).collect());
-            return;
-        }
-        if !matches!(self, Self::Inline(_)) {
-            *self = Self::Inline(InlineList::new());
-        }
-        if let Self::Inline(inline) = self {
-            inline.clear();
-            inline.extend_map(lights, prepare);
+        match self {
+            Self::Inline(inline) if lights.len() <= INLINE_LIGHTS => {
+                inline.clear();
+                inline.extend_map(lights, prepare);
+            }
+            _ => *self = Self::Heap(lights.iter().map(prepare).collect()),
         }
     }
 }
