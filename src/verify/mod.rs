@@ -40,6 +40,13 @@
 //! diffuse term, which is linear in n·VP, it only matters when att·|d_cm·d_cli|·|n| is
 //! large.
 //!
+//! **Underflow** rounds absolutely: a float32 product below `f32::MIN_POSITIVE` is rounded
+//! to a multiple of 2⁻¹⁴⁹, an error of up to 2⁻¹⁵⁰ however small the result. So n·VP and
+//! n·ĥ may also differ by [`UNDERFLOW_ERROR`] = 3·2⁻¹⁴⁹ (n·ĥ by that times 2/|h|, for an
+//! implementation that scales n·h by 1/|h| after the products). It only shows for normals
+//! shorter than about 1e-38, whose dot products are subnormal: a specular base of 38 units
+//! of 2⁻¹⁴⁹ is good to about 3%, and (n·ĥ)^s to about s·3%.
+//!
 //! This applies to every light, including the values a renderer computes once per state
 //! (the VP, spot factor and halfway vector of a directional light): the rules do not
 //! assume that the other implementation precomputes them as the reference does.
@@ -140,8 +147,8 @@ pub use colors::{
     ColorCheck, Report, StreamReport, Worst, check_colors, compare_colors, required_streams,
 };
 pub use rules::{
-    ABSOLUTE_TOLERANCE, Point, Quantity, RELATIVE_TOLERANCE, STEP_EPSILON, Step, UNIT_VECTOR_ERROR,
-    Verdict, ZERO_VECTOR_WINDOW, ZeroVector, tolerance, within_tolerance,
+    ABSOLUTE_TOLERANCE, Point, Quantity, RELATIVE_TOLERANCE, STEP_EPSILON, Step, UNDERFLOW_ERROR,
+    UNIT_VECTOR_ERROR, Verdict, ZERO_VECTOR_WINDOW, ZeroVector, tolerance, within_tolerance,
 };
 #[cfg(feature = "serde")]
 pub use scene::compare_shade_output;

@@ -285,6 +285,19 @@ pub(super) fn halfway_error(half_length: f32, k: f32) -> f32 {
     UNIT_VECTOR_ERROR * (1.0 + k * sin / half_length)
 }
 
+/// The uncertainty of a dot product n·u with |n| = `n`: `n` · `relative` from the unit
+/// vector's error, plus [`UNDERFLOW_ERROR`] · `underflow_scale` from products that may
+/// underflow (rounded absolutely, which the relative part does not cover: for |n| below
+/// about 1e-38 it even rounds to 0 in f32). Exactly 0 for n = 0, whose products are exact
+/// zeros.
+pub(super) fn dot_error(n: f32, relative: f32, underflow_scale: f32) -> f32 {
+    if n == 0.0 {
+        0.0
+    } else {
+        mul0(n, relative) + UNDERFLOW_ERROR * underflow_scale
+    }
+}
+
 /// The material × light color products of one light for one face.
 pub(super) fn products(fc: &FaceContext, light: &Light) -> [Vec3; 3] {
     let m = &fc.material;
@@ -393,7 +406,8 @@ impl LightRanges {
                 .hull(Range::exact(r.spot))
         }
         .or_flushed();
-        let n_dot_vp_signed = Range::around(r.n_dot_vp_signed, mul0(n, UNIT_VECTOR_ERROR));
+        let n_dot_vp_signed =
+            Range::around(r.n_dot_vp_signed, dot_error(n, UNIT_VECTOR_ERROR, 1.0));
         let n_dot_vp = n_dot_vp_signed
             .max0()
             .saturate()
@@ -401,7 +415,7 @@ impl LightRanges {
         // ĥ is uncertain by UNIT_VECTOR_ERROR (its own normalization) plus the error of the
         // per-point unit vectors in h, turned by up to 1/|h|.
         let halfway = halfway_error(r.half_length, lc.halfway_vectors);
-        let n_dot_h = Range::around(r.n_dot_h, mul0(n, halfway))
+        let n_dot_h = Range::around(r.n_dot_h, dot_error(n, halfway, 2.0 / r.half_length))
             .max0()
             .hull(Range::exact(r.n_dot_h));
         let shininess = fc.material.shininess;

@@ -27,6 +27,20 @@ pub const ABSOLUTE_TOLERANCE: f32 = 1e-6;
 /// reference has next to none.
 pub const UNIT_VECTOR_ERROR: f32 = 2.4e-7;
 
+/// How far a dot product n·u with a unit vector may differ *absolutely* where its products
+/// underflow: 3·2⁻¹⁴⁹ = 4.2e-45, three units of the subnormal spacing.
+///
+/// A float32 product whose exact value is below `f32::MIN_POSITIVE` is rounded to a multiple
+/// of 2⁻¹⁴⁹ (IEEE 754's gradual underflow), so its error is up to 2⁻¹⁵⁰ however small the
+/// result, not a fraction of it; a sum of subnormals is exact. One evaluation of n·u's three
+/// products carries up to 1.5·2⁻¹⁴⁹ of it, so two may differ by 3·2⁻¹⁴⁹. It matters where
+/// |n|·[`UNIT_VECTOR_ERROR`] is below the spacing, for normals shorter than about 1e-38:
+/// a subnormal n·ĥ of 38 units is only good to a unit or so, and (n·ĥ)^s with it.
+///
+/// For n·ĥ the allowance is this times 2/|h|, since an implementation may take the
+/// products with the unnormalized h and scale the sum by 1/|h| (the crate's kernel does).
+pub const UNDERFLOW_ERROR: f32 = f32::from_bits(3);
+
 /// How close the reference's quantity must be to a step (the f_i gate, the spot cone) for
 /// a disagreement about the side to be accepted: 1e-6.
 pub const STEP_EPSILON: f32 = 1e-6;

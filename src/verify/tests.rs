@@ -294,6 +294,54 @@ fn the_halfway_tolerance_grows_like_one_over_its_length() {
     }
 }
 
+#[test]
+fn a_subnormal_dot_product_is_good_to_a_few_units_of_the_spacing() {
+    // `lit()` with n = (0, 0, 38·2⁻¹⁴⁹): n.ĥ = n.VP = 38·2⁻¹⁴⁹ exactly (ĥ = VP = +z). With
+    // shininess 0.1 and a specular product of 2⁴⁰ the specular term is
+    // 2⁴⁰·exp(0.1·(ln 38 - 149 ln 2)) = 1.0995e12 · 4.7058e-5 = 5.174e7. A base one unit of
+    // the spacing lower makes it 0.27% lower, far outside the plain 1e-5, but the base's
+    // products underflowed, so it is as good as the reference's: n.ĥ may be up to
+    // 3·2/|h| = 3 units away (and 1e-5 of itself, much less than a unit). n.ĥ itself is
+    // always inside the plain rule's 1e-6 floor; the specular term tells the bases apart.
+    let (mut state, _) = lit();
+    state.material.shininess = 0.1;
+    state.lights[0].specular = Vec4::splat(1_099_511_627_776.0);
+    let unit = f32::from_bits(1);
+    let p = Point::new(Vec3::new(0.0, 0.0, -5.0), Vec3::new(0.0, 0.0, 38.0 * unit));
+    let r = terms(&state, &p);
+    let l = r.front.lights[0];
+    assert_eq!((l.n_dot_h, l.half_length), (38.0 * unit, 2.0));
+    assert!((5.17e7..5.18e7).contains(&l.specular.x), "{}", l.specular.x);
+    for (units, ok) in [(37.0, true), (35.0, true), (34.0, false)] {
+        let mut other = r.clone();
+        let o = &mut other.front.lights[0];
+        o.n_dot_h = units * unit;
+        o.specular = Vec3::splat(1_099_511_627_776.0 * o.n_dot_h.powf(0.1));
+        let result = compare_terms(&state, &p, &other);
+        if ok {
+            assert!(result.is_ok(), "{units} units: {result:?}");
+        } else {
+            assert_eq!(
+                mismatch(result).quantity,
+                Quantity::Specular,
+                "{units} units"
+            );
+        }
+    }
+    // The specular term alone is held to that base range: (35/38)^0.1 = 0.99181 of the
+    // reference's is its low end, so 0.993 of it passes and 0.99 does not.
+    for (factor, ok) in [(0.993, true), (0.99, false)] {
+        let mut other = r.clone();
+        other.front.lights[0].specular *= factor;
+        let result = compare_terms(&state, &p, &other);
+        if ok {
+            assert!(result.is_ok(), "factor {factor}: {result:?}");
+        } else {
+            assert_eq!(mismatch(result).quantity, Quantity::Specular, "{factor}");
+        }
+    }
+}
+
 fn shade_all(state: &LightingState, points: &[Point]) -> Vec<reference::Shaded> {
     points
         .iter()

@@ -863,15 +863,19 @@ fn terms_bits_equal(a: &Terms, b: &Terms) -> bool {
 pub fn explain_kernel_vs_reference(data: &[u8]) {
     let mut input = Input::new(data);
     let state = decode_state(&mut input, Values::Valid, 8);
-    let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
-    explain(&state, &points);
+    println!("{state:?}");
+    // As in the check: one set of 8 points per backend, in the same order.
+    for shader in common::shaders(&state) {
+        let points: [Point; LANES] = core::array::from_fn(|_| decode_point(&mut input));
+        println!("backend {:?}", shader.backend());
+        explain(&shader, &points);
+    }
 }
 
-/// Prints `state` and, for every point, the magnitude bound and both paths' terms and
-/// colors (the kernel's from a batch with the point in every lane).
-pub fn explain(state: &LightingState, points: &[Point]) {
-    let shader = Shader::new(state).expect("a valid state");
-    println!("{state:?}");
+/// Prints, for every point, the magnitude bound and both paths' terms and colors (the
+/// kernel's from a batch with the point in every lane).
+pub fn explain(shader: &Shader, points: &[Point]) {
+    let state = shader.state();
     for (i, p) in points.iter().enumerate() {
         let batch = splat_batch(p);
         let terms = &shader.terms_batch(&batch)[0];
@@ -943,7 +947,7 @@ pub fn check_slices(data: &[u8]) {
 pub fn explain_slices(data: &[u8]) {
     let case = decode_slices(data);
     println!("{}", case.describe());
-    explain(case.shader.state(), &case.shaded_points());
+    explain(&case.shader, &case.shaded_points());
 }
 
 /// One decoded `slices` input.
