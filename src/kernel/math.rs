@@ -3,8 +3,9 @@
 //!
 //! The backends' reciprocal and reciprocal square root are hardware estimates (12-bit
 //! `rcpps` / `rsqrtps`, or AVX-512's 14-bit `vrcp14ps` / `vrsqrt14ps`); one Newton-Raphson
-//! step brings the reciprocal to about 2⁻²², two bring the reciprocal square root to about
-//! one ulp (the measured worst cases are in the tests below and in the README). [`pow`] is
+//! step brings the reciprocal to about 2⁻²², and one step brings the reciprocal square root
+//! to about one ulp (a second-order step from 12 bits, Newton's from 14; the measured worst
+//! cases are in the tests below and in the README). [`pow`] is
 //! a dedicated `exp2(s·log2 x)` for x >= 0 and a uniform exponent s > 0, built on Cephes'
 //! `logf` and `exp2f` polynomials, and whole exponents use repeated squaring. Every power
 //! flushes results below `FLUSH_LIMIT` to 0 at the base, so no subnormal number ever
@@ -17,18 +18,23 @@ use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 ///
 /// One Newton step on the 12-bit estimate leaves an error of up to 2e-7 that is always
 /// negative (Newton converges from below here), so unit vectors would come out one or two ulps
-/// short, and a power like (n·ĥ)^128 amplifies a systematic bias. A second step, in
-/// correction form `y + y·(0.5 - 0.5·x·y²)`, removes it. AVX-512's 14-bit estimate needs
-/// only that second step: from 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding, and both ways
-/// measure the same worst case (1.09e-7, the backends' tests).
+/// short, and a power like (n·ĥ)^128 amplifies a systematic bias. So the 12-bit estimate y
+/// takes one second-order step instead, y·(1 + e/2 + 3e²/8) with e = 1 - x·y² (the series
+/// of (1 - e)^(-1/2)): it leaves 5|e|³/16 < 2⁻³² before rounding, no bias, and costs five
+/// operations on the multiply ports where two Newton steps cost seven (spot8 on the `avx2`
+/// backend ran 1.04–1.08x as fast on a Zen 3 core; worst error 9.98e-8 against 1.09e-7). AVX-512's 14-bit
+/// estimate takes the Newton step alone, in correction form `y + y·(0.5 - 0.5·x·y²)`: from
+/// 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
-    let half_x = L::splat(0.5) * x;
-    let mut y = x.rsqrt_estimate();
-    // From 14 bits, the correction step alone leaves 1.5·2⁻²⁸ before rounding.
+    let y = x.rsqrt_estimate();
     if L::RSQRT_ESTIMATE_BITS < 14 {
-        y = y * (half_x * y).mul_neg_add(y, L::splat(1.5));
+        // x·y first: y·y then x would round y² and lose an ulp in e (measured 1.16e-7).
+        let e = (x * y).mul_neg_add(y, L::splat(1.0));
+        let q = e * e.mul_add(L::splat(0.375), L::splat(0.5));
+        return y.mul_add(q, y);
     }
+    let half_x = L::splat(0.5) * x;
     let correction = (half_x * y).mul_neg_add(y, L::splat(0.5));
     y.mul_add(correction, y)
 }

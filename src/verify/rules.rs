@@ -19,7 +19,8 @@ pub const ABSOLUTE_TOLERANCE: f32 = 1e-6;
 /// A reciprocal square root refined by one Newton step does not meet it (relative error up
 /// to 2.9e-7, always short: at the steepest points, t or n·ĥ = 1 with exponent 128, its
 /// base can be 1 - 2⁻²² where a correctly rounded one is 1 + 2⁻²³, 3.6e-7 apart); the
-/// crate's kernel takes a second step, which removes the bias, and
+/// crate's kernel takes a second-order step instead (or, from AVX-512's 14-bit estimate, a
+/// Newton step in correction form), which has no such bias, and
 /// `tests/kernel_vs_reference.rs` keeps those points as tests. For the same reason the
 /// reference rounds t and n·ĥ once from f64: two float32 values of t, each within 2 ulp but
 /// on opposite sides of the exact value, were found 3 ulps apart on the axis of an
