@@ -452,6 +452,49 @@ fn directional_diffuse_scales_with_n_dot_vp() {
     );
 }
 
+#[test]
+fn terms_stay_in_light_order_whatever_the_kinds() {
+    // The kernel visits positional lights before directional ones; the breakdown and the
+    // sum must not care. Lights: directional from +z (d_cl 0.5), a point light at (0, 0, 4)
+    // with linear attenuation 1 (d_cl 1), directional from +x (d_cl 0.25). The point is at
+    // the origin with n = z, d_cm = 1, no ambient or specular: light 0 has n.VP = 1 and
+    // diffuse 0.5; light 1 has VP = z, n.VP = 1, att = 1/(1 + 4) = 0.2, diffuse 0.2;
+    // light 2 has n.VP = 0, diffuse 0, and h = normalize(x + z), n.h = sqrt(0.5).
+    // Color: 0.5 + 0.2 + 0 = 0.7.
+    let mut point = Light::point(Vec3::new(0.0, 0.0, 4.0), Vec4::ONE);
+    point.linear_attenuation = 1.0;
+    point.constant_attenuation = 1.0;
+    let mut state = dark_with([
+        Light::directional(Vec3::Z, gray(0.5)),
+        point,
+        Light::directional(Vec3::X, gray(0.25)),
+    ]);
+    state.material.diffuse = Vec4::ONE;
+    let (v, n) = (Vec3::ZERO, Vec3::Z);
+    check(&state, v, n, rgb(0.7, 0.7, 0.7), TOL);
+    let lit = |attenuation: f32, n_dot_vp: f32, n_dot_h: f32, diffuse: f32| Want {
+        attenuation,
+        spot: 1.0,
+        gate: if n_dot_vp > 0.0 { 1.0 } else { 0.0 },
+        n_dot_vp,
+        n_dot_h,
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::splat(diffuse),
+        specular: Vec3::ZERO,
+    };
+    check_terms(
+        &state,
+        v,
+        n,
+        &[
+            lit(1.0, 1.0, 1.0, 0.5),
+            lit(0.2, 1.0, 1.0, 0.2),
+            lit(1.0, 0.0, 0.5_f32.sqrt(), 0.0),
+        ],
+        TOL,
+    );
+}
+
 /// A specular-only state: s_cm = (1, 0.5, 0.25), shininess 2, white light, no diffuse.
 fn specular_state(light: Light, local_viewer: bool) -> LightingState {
     let mut state = dark_with([light]);

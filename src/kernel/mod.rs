@@ -30,7 +30,7 @@ use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT, FaceTerms, LightTerms, Terms};
 use crate::state::ColorMaterialMode;
 use glam::Vec3;
 use lanes::Lanes;
-use prepared::{Attenuation, LightGeometry, Prepared, PreparedFace, PreparedLight};
+use prepared::{Attenuation, Cone, LightGeometry, Prepared, PreparedFace, PreparedLight};
 use wide::f32x8;
 
 /// The kernel's 3-vectors (and RGB colors): the public [`Vec3Lanes`](crate::Vec3Lanes)
@@ -425,7 +425,8 @@ impl<L: Lanes> FaceOut<L> {
 /// The test path's sink: every term of every lane of the first batch, in the reference's
 /// layout.
 struct Record {
-    faces: [Vec<[LightTerms; 8]>; 2],
+    /// Each light's terms with its index: the kernel visits the lights by kind, not in order.
+    faces: [Vec<(usize, [LightTerms; 8])>; 2],
     base: [(Vec3, f32); 2 * 8],
 }
 
@@ -444,30 +445,33 @@ impl<L: Lanes> Sink<L> for Record {
         }
     }
 
-    fn light(&mut self, face: usize, _index: usize, t: &LightLanes<L>) {
+    fn light(&mut self, face: usize, index: usize, t: &LightLanes<L>) {
         let rgb = |k: L, c: &V3<L>, i: usize| {
             lane(k, i) * Vec3::new(lane(c.x, i), lane(c.y, i), lane(c.z, i))
         };
-        self.faces[face].push(core::array::from_fn(|i| LightTerms {
-            attenuation: lane(t.attenuation, i),
-            spot: lane(t.spot, i),
-            specular_gate: lane(t.gate & L::splat(1.0), i),
-            n_dot_vp: lane(t.n_dot_vp, i),
-            n_dot_h: lane(t.n_dot_h, i),
-            ambient: rgb(t.ambient_coefficient, &t.ambient_product, i),
-            diffuse: rgb(t.diffuse_coefficient, &t.diffuse_product, i),
-            specular: rgb(t.specular_coefficient, &t.specular_product, i),
-            n_dot_vp_signed: lane(t.n_dot_vp_signed, i),
-            spot_cone_margin: lane(t.spot_cone_margin, i),
-            half_length: lane(t.half_length, i),
-        }));
+        self.faces[face].push((
+            index,
+            core::array::from_fn(|i| LightTerms {
+                attenuation: lane(t.attenuation, i),
+                spot: lane(t.spot, i),
+                specular_gate: lane(t.gate & L::splat(1.0), i),
+                n_dot_vp: lane(t.n_dot_vp, i),
+                n_dot_h: lane(t.n_dot_h, i),
+                ambient: rgb(t.ambient_coefficient, &t.ambient_product, i),
+                diffuse: rgb(t.diffuse_coefficient, &t.diffuse_product, i),
+                specular: rgb(t.specular_coefficient, &t.specular_product, i),
+                n_dot_vp_signed: lane(t.n_dot_vp_signed, i),
+                spot_cone_margin: lane(t.spot_cone_margin, i),
+                half_length: lane(t.half_length, i),
+            }),
+        ));
     }
 }
 
 /// `v / |v|` in every lane, or zero where |v|² is not a normal, finite f32 (the reference
 /// path's rule). Also returns |v|² and 1/|v| (0 where the vector was treated as zero).
 /// A vector with an infinite component gives NaN (∞ · 0), not zero: callers whose vector
-/// can overflow mask the result (see `geometry`).
+/// can overflow mask the result (see `positional_geometry`).
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn normalize_or_zero<L: Lanes>(v: V3<L>) -> (V3<L>, L, L) {
     let len2 = v.dot(v);
@@ -490,100 +494,103 @@ struct Geometry<L> {
     half_length: L,
 }
 
+/// The geometry of a directional light: VP, the spot factor and (with an infinite viewer)
+/// ĥ are the prepared constants; only a local viewer's halfway vector is per point.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
-fn geometry<L: Lanes>(light: &PreparedLight, v: V3<L>, toward_eye: Option<V3<L>>) -> Geometry<L> {
-    match &light.geometry {
-        LightGeometry::Directional {
-            vp,
-            h_infinite,
-            half_length,
-            spot,
-            spot_cone_margin,
-        } => {
-            let vp_lanes = splat3(*vp);
-            let (h, h_scale, half_length) = match toward_eye {
-                Some(e) => {
-                    let (h, len2, inv) = halfway(vp_lanes, e);
-                    (h, Some(inv), len2.sqrt())
-                }
-                None => (splat3(*h_infinite), None, L::splat(*half_length)),
-            };
-            Geometry {
-                vp: vp_lanes,
-                attenuation: L::splat(1.0),
-                spot: L::splat(*spot),
-                h,
-                h_scale,
-                spot_cone_margin: L::splat(*spot_cone_margin),
-                half_length,
-            }
+fn directional_geometry<L: Lanes>(
+    vp: Vec3,
+    h_infinite: Vec3,
+    half_length: f32,
+    spot: f32,
+    spot_cone_margin: f32,
+    toward_eye: Option<V3<L>>,
+) -> Geometry<L> {
+    let vp_lanes = splat3(vp);
+    let (h, h_scale, half_length) = match toward_eye {
+        Some(e) => {
+            let (h, len2, inv) = halfway(vp_lanes, e);
+            (h, Some(inv), len2.sqrt())
         }
-        LightGeometry::Positional {
-            position,
-            attenuation,
-            cone,
-        } => {
-            let to_light = splat3(*position).sub(v);
-            let (vp, len2, inv) = normalize_or_zero(to_light);
-            let max = L::splat(f32::MAX);
-            // P - V overflows to infinity for far-apart finite points (or a light whose
-            // xyz / w overflowed): mask the unit vector so that it is zero, not ∞ · 0 = NaN.
-            let in_range = len2.simd_le(max);
-            let vp = V3 {
-                x: vp.x & in_range,
-                y: vp.y & in_range,
-                z: vp.z & in_range,
-            };
-            let attenuation = match *attenuation {
-                Attenuation::Constant(a) => L::splat(a),
-                Attenuation::Distance { k0, k1, k2 } => {
-                    // The correctly rounded sqrt, as the reference takes it, also where |v|²
-                    // is subnormal (|len2 · inv| would be 0 there); it saturates like d².
-                    let d = len2.sqrt().fast_min(max);
-                    let d2 = len2.fast_min(max);
-                    let denominator =
-                        L::splat(k2).mul_add(d2, L::splat(k1).mul_add(d, L::splat(k0)));
-                    // Attenuations below FLUSH_LIMIT (a denominator above 2^63) are flushed
-                    // to 0, so the reciprocal never sees a denominator it would turn
-                    // into a subnormal.
-                    let flush = L::splat(1.0 / FLUSH_LIMIT);
-                    let kept = denominator.simd_le(flush);
-                    let denominator = denominator
-                        .fast_max(L::splat(1.0 / FACTOR_LIMIT))
-                        .fast_min(flush);
-                    math::recip(denominator) & kept
-                }
-            };
-            let (spot, spot_cone_margin) = match cone {
-                None => (L::splat(1.0), L::splat(f32::INFINITY)),
-                Some(cone) => {
-                    // The cone test compares u = (-(P - V)).ŝ with cos·|P - V| instead of
-                    // t = u/|P - V| with cos: the correctly rounded sqrt keeps the exact cases
-                    // exact (a point on the axis of a 0° cone, t = 0 at 90°), which the
-                    // rsqrt estimate in t would miss by an ulp. A point at the light (VP = 0)
-                    // takes the reference's t = 0.
-                    let u = -to_light.dot(splat3(cone.direction));
-                    let t = u * inv;
-                    let cos = L::splat(cone.cos_cutoff);
-                    let cos_d = cos * len2.sqrt();
-                    let at_light = inv.simd_eq(L::splat(0.0));
-                    let inside = at_light.select(cos.simd_le(L::splat(0.0)), u.simd_ge(cos_d));
-                    let margin = at_light.select(-cos, (u - cos_d) * inv);
-                    let power = cone.exponent.pow_cosine(t);
-                    (power & inside, margin)
-                }
-            };
-            let (h, hlen2, inv) = halfway(vp, toward_eye.unwrap_or(splat3(Vec3::Z)));
-            Geometry {
-                vp,
-                attenuation,
-                spot,
-                h,
-                h_scale: Some(inv),
-                spot_cone_margin,
-                half_length: hlen2.sqrt(),
-            }
+        None => (splat3(h_infinite), None, L::splat(half_length)),
+    };
+    Geometry {
+        vp: vp_lanes,
+        attenuation: L::splat(1.0),
+        spot: L::splat(spot),
+        h,
+        h_scale,
+        spot_cone_margin: L::splat(spot_cone_margin),
+        half_length,
+    }
+}
+
+/// The geometry of a positional light at `position`, for points at `v`.
+#[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+fn positional_geometry<L: Lanes>(
+    position: Vec3,
+    attenuation: &Attenuation,
+    cone: &Option<Cone>,
+    v: V3<L>,
+    toward_eye: Option<V3<L>>,
+) -> Geometry<L> {
+    let to_light = splat3(position).sub(v);
+    let (vp, len2, inv) = normalize_or_zero(to_light);
+    let max = L::splat(f32::MAX);
+    // P - V overflows to infinity for far-apart finite points (or a light whose
+    // xyz / w overflowed): mask the unit vector so that it is zero, not ∞ · 0 = NaN.
+    let in_range = len2.simd_le(max);
+    let vp = V3 {
+        x: vp.x & in_range,
+        y: vp.y & in_range,
+        z: vp.z & in_range,
+    };
+    let attenuation = match *attenuation {
+        Attenuation::Constant(a) => L::splat(a),
+        Attenuation::Distance { k0, k1, k2 } => {
+            // The correctly rounded sqrt, as the reference takes it, also where |v|²
+            // is subnormal (|len2 · inv| would be 0 there); it saturates like d².
+            let d = len2.sqrt().fast_min(max);
+            let d2 = len2.fast_min(max);
+            let denominator = L::splat(k2).mul_add(d2, L::splat(k1).mul_add(d, L::splat(k0)));
+            // Attenuations below FLUSH_LIMIT (a denominator above 2^63) are flushed
+            // to 0, so the reciprocal never sees a denominator it would turn
+            // into a subnormal.
+            let flush = L::splat(1.0 / FLUSH_LIMIT);
+            let kept = denominator.simd_le(flush);
+            let denominator = denominator
+                .fast_max(L::splat(1.0 / FACTOR_LIMIT))
+                .fast_min(flush);
+            math::recip(denominator) & kept
         }
+    };
+    let (spot, spot_cone_margin) = match cone {
+        None => (L::splat(1.0), L::splat(f32::INFINITY)),
+        Some(cone) => {
+            // The cone test compares u = (-(P - V)).ŝ with cos·|P - V| instead of
+            // t = u/|P - V| with cos: the correctly rounded sqrt keeps the exact cases
+            // exact (a point on the axis of a 0° cone, t = 0 at 90°), which the
+            // rsqrt estimate in t would miss by an ulp. A point at the light (VP = 0)
+            // takes the reference's t = 0.
+            let u = -to_light.dot(splat3(cone.direction));
+            let t = u * inv;
+            let cos = L::splat(cone.cos_cutoff);
+            let cos_d = cos * len2.sqrt();
+            let at_light = inv.simd_eq(L::splat(0.0));
+            let inside = at_light.select(cos.simd_le(L::splat(0.0)), u.simd_ge(cos_d));
+            let margin = at_light.select(-cos, (u - cos_d) * inv);
+            let power = cone.exponent.pow_cosine(t);
+            (power & inside, margin)
+        }
+    };
+    let (h, hlen2, inv) = halfway(vp, toward_eye.unwrap_or(splat3(Vec3::Z)));
+    Geometry {
+        vp,
+        attenuation,
+        spot,
+        h,
+        h_scale: Some(inv),
+        spot_cone_margin,
+        half_length: hlen2.sqrt(),
     }
 }
 
@@ -708,29 +715,74 @@ impl Prepared {
         } else {
             None
         };
+        // Positional lights first, then directional ones, each kind in a loop of its own:
+        // the second loop's body has no positional code, so the points' positions are dead
+        // there and free their registers (16 on `avx2` cannot hold a pair of batches'
+        // positions, normals and sums), and neither loop branches on the light's kind.
         for (index, light) in self.lights.iter().enumerate() {
-            let g = geometry(light, v, toward_eye);
-            let n_dot_vp_front = n.dot(g.vp);
-            let n_dot_h_front = match g.h_scale {
-                Some(scale) => n.dot(g.h) * scale,
-                None => n.dot(g.h),
-            };
-            let scale = g.attenuation * g.spot;
-            // A call per face, not a loop over 0..FACES: LLVM left that loop rolled (its body
-            // is large), so two-sided lighting kept the accumulators in memory, indexed at
-            // run time, and issued a third more instructions per point.
-            let front = FaceLight {
-                index,
-                light,
-                g: &g,
-                n_dot_vp: n_dot_vp_front,
-                n_dot_h: n_dot_h_front,
-                scale,
-            };
-            self.light_face::<L, S, COLOR_MATERIAL>(0, &front, p, sink);
-            if FACES == 2 {
-                self.light_face::<L, S, COLOR_MATERIAL>(1, &front, p, sink);
+            if let LightGeometry::Positional {
+                position,
+                attenuation,
+                cone,
+            } = &light.geometry
+            {
+                let g = positional_geometry(*position, attenuation, cone, v, toward_eye);
+                self.light::<L, S, FACES, COLOR_MATERIAL>(index, light, &g, n, p, sink);
             }
+        }
+        for (index, light) in self.lights.iter().enumerate() {
+            if let LightGeometry::Directional {
+                vp,
+                h_infinite,
+                half_length,
+                spot,
+                spot_cone_margin,
+            } = &light.geometry
+            {
+                let g = directional_geometry(
+                    *vp,
+                    *h_infinite,
+                    *half_length,
+                    *spot,
+                    *spot_cone_margin,
+                    toward_eye,
+                );
+                self.light::<L, S, FACES, COLOR_MATERIAL>(index, light, &g, n, p, sink);
+            }
+        }
+    }
+
+    /// Light `index`'s terms, both faces, from its geometry at the points.
+    #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
+    fn light<L: Lanes, S: Sink<L>, const FACES: usize, const COLOR_MATERIAL: bool>(
+        &self,
+        index: usize,
+        light: &PreparedLight,
+        g: &Geometry<L>,
+        n: V3<L>,
+        p: &Points<L>,
+        sink: &mut S,
+    ) {
+        let n_dot_vp_front = n.dot(g.vp);
+        let n_dot_h_front = match g.h_scale {
+            Some(scale) => n.dot(g.h) * scale,
+            None => n.dot(g.h),
+        };
+        let scale = g.attenuation * g.spot;
+        // A call per face, not a loop over 0..FACES: LLVM left that loop rolled (its body
+        // is large), so two-sided lighting kept the accumulators in memory, indexed at
+        // run time, and issued a third more instructions per point.
+        let front = FaceLight {
+            index,
+            light,
+            g,
+            n_dot_vp: n_dot_vp_front,
+            n_dot_h: n_dot_h_front,
+            scale,
+        };
+        self.light_face::<L, S, COLOR_MATERIAL>(0, &front, p, sink);
+        if FACES == 2 {
+            self.light_face::<L, S, COLOR_MATERIAL>(1, &front, p, sink);
         }
     }
 
@@ -850,10 +902,13 @@ impl Prepared {
             true => self.run::<_, _, 2, true>(&p, &mut rec),
             false => self.run::<_, _, 1, true>(&p, &mut rec),
         }
+        for face in &mut rec.faces {
+            face.sort_by_key(|(index, _)| *index);
+        }
         let face = |f: usize, i: usize| FaceTerms {
             base: rec.base[f * 8 + i].0,
             alpha: rec.base[f * 8 + i].1,
-            lights: rec.faces[f].iter().map(|l| l[i]).collect(),
+            lights: rec.faces[f].iter().map(|(_, l)| l[i]).collect(),
         };
         core::array::from_fn(|i| Terms {
             front: face(0, i),
