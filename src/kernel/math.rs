@@ -22,9 +22,9 @@ use crate::reference::{FACTOR_LIMIT, FLUSH_LIMIT};
 /// takes one second-order step instead, y·(1 + e/2 + 3e²/8) with e = 1 - x·y² (the series
 /// of (1 - e)^(-1/2)): it leaves 5|e|³/16 < 2⁻³² before rounding, no bias, and costs five
 /// operations on the multiply ports where two Newton steps cost seven (spot8 on the `avx2`
-/// backend ran 1.04–1.08x as fast on a Zen 3 core; worst error 9.98e-8 against 1.09e-7). AVX-512's 14-bit
-/// estimate takes the Newton step alone, in correction form `y + y·(0.5 - 0.5·x·y²)`: from
-/// 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding.
+/// backend ran 1.04–1.08x as fast on a Zen 3 core; worst error 9.98e-8 against 1.09e-7).
+/// AVX-512's 14-bit estimate takes the Newton step alone, in correction form
+/// `y + y·(0.5 - 0.5·x·y²)`: from 2⁻¹⁴ it leaves 1.5·2⁻²⁸ before rounding.
 #[cfg_attr(not(gl_lighting_unoptimized), inline(always))]
 pub(crate) fn rsqrt<L: Lanes>(x: L) -> L {
     let y = x.rsqrt_estimate();
