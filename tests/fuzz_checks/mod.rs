@@ -947,6 +947,7 @@ pub fn check_slices(data: &[u8]) {
 pub fn explain_slices(data: &[u8]) {
     let case = decode_slices(data);
     println!("{}", case.describe());
+    println!("{:?}", case.shader.state());
     explain(&case.shader, &case.shaded_points());
 }
 
